@@ -1,0 +1,51 @@
+# suffusion: set-up, build and test.
+# Every target installs the Debian packages it needs if they are missing (apt-get; sudo when not
+# root), configures build/ in Release once, and builds. Re-running does no redundant work.
+
+BUILD_DIR  ?= build
+BUILD_TYPE ?= Release
+JOBS       ?= $(shell nproc)
+PYTHON     ?= /usr/bin/python3
+
+# Debian 12 packages the project builds and runs with.
+PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev libcli11-dev \
+            libgtest-dev googletest libomp-dev python3-matplotlib python3-numpy
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all packages configure build test run figures bench clean
+
+all: build
+
+# Installs only what dpkg does not already report as installed.
+packages:
+	@missing=$$(for p in $(PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "Installing missing Debian packages: $$missing"; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+$(BUILD_DIR)/CMakeCache.txt: | packages
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE)
+
+configure: packages $(BUILD_DIR)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The main job. Until the FE application exists: the material-point showcase (the seed card's
+# triaxials and the seven erosion paths, a table of verdicts and the figures).
+run: build
+	$(PYTHON) material/scripts/showcase.py --bin $(BUILD_DIR)/bin --out results/material
+
+figures: run
+
+bench: build
+	$(BUILD_DIR)/bin/suffusion-material-bench
+
+clean:
+	rm -rf $(BUILD_DIR)
