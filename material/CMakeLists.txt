@@ -1,3 +1,14 @@
-# The erosion-aware Chang–Hicher law: Eigen only, no deal.II.
-add_library(suffusion_material INTERFACE)
+# The erosion-aware Chang–Hicher law: Eigen and nlohmann-json only, no deal.II.
+add_library(suffusion_material
+  src/voigt.cpp
+  src/plane_rule.cpp
+  src/card.cpp
+  src/chang_hicher.cpp
+)
 add_library(suffusion::material ALIAS suffusion_material)
+target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(suffusion_material PUBLIC SUFFUSION_VERSION="${SUFFUSION_VERSION}")
+
+add_subdirectory(driver)
+add_subdirectory(bench)

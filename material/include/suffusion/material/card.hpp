@@ -1,0 +1,69 @@
+#pragma once
+// Material cards: JSON files that name a model and give its parameters (SI units, angles in
+// degrees). Parsing checks every key: unknown, missing, mistyped and out-of-range values are
+// rejected with a CardError whose message names the file and the key.
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <variant>
+
+namespace suffusion::material
+{
+/// The erosion-aware Chang–Hicher law (shared/docs/MODEL.md). Defaults are the seed's Table 2.
+struct ChangHicherParameters
+{
+  std::string planes = "bazant-oh-37";  ///< contact-plane integration rule
+  double e0 = 0.631;                    ///< void ratio at which contact_density is given
+  double contact_density = 3.14;        ///< N l³ / V at e0
+  double branch_length = 1e-3;          ///< l = mean particle diameter [m]
+  double kn_over_d = 250e6;             ///< normal contact stiffness per unit diameter [Pa]
+  double kt_over_kn = 0.5;              ///< tangential / normal contact stiffness
+  double kp_over_kn = 1.0;              ///< plastic hardening stiffness k_p0 / k_n
+  double e_ref = 0.78;                  ///< critical state line: void ratio at p_ref
+  double p_ref = 1e4;                   ///< critical state line: reference mean stress [Pa]
+  double lambda = 0.05;                 ///< critical state line slope (log10)
+  double phi_mu_deg = 19.0;             ///< inter-particle friction angle Φ_μ
+  double phi_0_deg = 19.0;              ///< dilatancy angle Φ_0
+  double m = 3.0;                       ///< interlocking exponent
+  /// Floor on p' in the critical state line: below it e_c is held at e_c(p_floor), so that the
+  /// surface of a slope (p' → 0) keeps a finite interlocking instead of log(0).
+  double p_floor = 100.0;
+  /// Relative stress error per step that the integrator accepts before it asks for sub-steps.
+  double tolerance = 1e-6;
+};
+
+struct MohrCoulombParameters
+{
+  double young = 0, poisson = 0, cohesion = 0, phi_deg = 0, psi_deg = 0;
+};
+
+struct LinearElasticParameters
+{
+  double young = 0, poisson = 0;
+};
+
+struct MaterialCard
+{
+  std::string model;   ///< "chang-hicher", "mohr-coulomb", "linear-elastic"
+  std::string source;  ///< the file it came from, for messages
+  std::variant<ChangHicherParameters, MohrCoulombParameters, LinearElasticParameters> parameters;
+};
+
+/// A bad card: the message names the file, the key and the reason.
+class CardError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads and validates a card file. Throws CardError.
+MaterialCard read_card(const std::string &path);
+
+/// Validates a parsed JSON card; `source` names it in messages. Throws CardError.
+MaterialCard parse_card(const nlohmann::json &json, const std::string &source);
+
+/// The card as JSON (all keys, including the defaulted ones), for summaries and round trips.
+nlohmann::json to_json(const ChangHicherParameters &parameters);
+}  // namespace suffusion::material

@@ -1,0 +1,123 @@
+#pragma once
+// The erosion-aware Chang–Hicher micromechanical law (shared/docs/MODEL.md; seed paper §3).
+//
+// The packing is a set of contact planes. Under the static hypothesis the local forces are an
+// explicit function of the stress, f^α = σ A⁻¹ n^α / ((N/V) l), and the strain is the average of
+// the local displacements, ε = (1/l) sym(A⁻¹ Σ w n ⊗ δ). Each plane is elastic–plastic with a
+// hyperbolic hardening of its friction ratio, a stress–dilatancy rule and an interlocking friction
+// that depends on the void ratio through the critical state line. Erosion enters only through e.
+//
+// Integration: implicit in the stress (see material/README.md). Within a strain-driven step the end
+// void ratio is known from the strain, so every local quantity is a closed-form function of the
+// trial stress; a Newton iteration on σ solves ε(σ) = Δε, and the inverse of its Jacobian gives the
+// consistent tangent. The object is immutable after construction: one law serves all points and
+// threads; all per-point data live in ChangHicherState.
+
+#include "suffusion/material/card.hpp"
+#include "suffusion/material/integration_status.hpp"
+#include "suffusion/material/plane_rule.hpp"
+#include "suffusion/material/voigt.hpp"
+
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+namespace suffusion::material
+{
+/// The most contact planes a rule may have (Bažant–Oh 2×37).
+constexpr int max_planes = 37;
+
+/// Everything that one material point carries from step to step.
+struct ChangHicherState
+{
+  Vector6 stress = Vector6::Zero();  ///< effective stress [Pa], compression positive
+  double void_ratio = 0;             ///< e
+  double eroded_fraction = 0;        ///< fe = removed solid mass / initial solid mass
+  /// V / V_s0 = (1+e)(1−fe): the volume per unit initial solid volume. It changes only with the
+  /// volumetric strain, so e = v/(1−fe) − 1 holds exactly over any number of erosion steps.
+  double specific_volume = 0;
+  std::array<double, max_planes> sliding{};                ///< Δ^p per plane
+  std::array<Vector3, max_planes> plastic_displacement{};  ///< δ^p per plane
+};
+
+/// Options of one call; the defaults come from the card.
+struct IntegrationOptions
+{
+  double tolerance = 0;        ///< relative stress error; 0 takes the card's
+  bool want_tangent = true;    ///< compute the consistent tangent
+  int max_substeps = 1000;     ///< for integrate_substepped
+};
+
+class ChangHicherLaw
+{
+public:
+  explicit ChangHicherLaw(const ChangHicherParameters &parameters);
+
+  const ChangHicherParameters &parameters() const { return parameters_; }
+  int n_planes() const { return static_cast<int>(planes_.size()); }
+
+  /// A virgin state at the given stress and void ratio (no sliding history).
+  ChangHicherState initial_state(const Vector6 &stress, double void_ratio) const;
+
+  /// One implicit step. On ok, `end` holds the state after the increment and, if requested,
+  /// `tangent` the consistent tangent dσ/dε (engineering shears). Otherwise `end` is untouched.
+  /// No allocation, no exceptions; safe to call from many threads at once.
+  IntegrationReport integrate(const ChangHicherState &start, const Vector6 &strain_increment,
+                              double eroded_fraction_end, ChangHicherState &end, Matrix6 *tangent,
+                              const IntegrationOptions &options = {}) const;
+
+  /// The same increment, split into error-controlled sub-steps where one step would exceed the
+  /// tolerance or fail to converge. The tangent is then that of the last sub-step (exact when no
+  /// sub-step was needed). Reports failed when the sub-step would have to fall below 1/max_substeps.
+  IntegrationReport integrate_substepped(const ChangHicherState &start,
+                                         const Vector6 &strain_increment,
+                                         double eroded_fraction_end, ChangHicherState &end,
+                                         Matrix6 *tangent,
+                                         const IntegrationOptions &options = {}) const;
+
+  /// Mobilised quantities of a state, for output: tan Φ_p, the critical void ratio and the largest
+  /// ratio r/tan Φ_p over the planes (1 means a plane at its asymptote).
+  double interlocking_friction(double void_ratio, double mean_stress) const;
+  double critical_void_ratio(double mean_stress) const;
+  double max_mobilised_ratio(const ChangHicherState &state) const;
+
+  /// The elastic tangent at void ratio e (linear contacts: independent of the stress).
+  Matrix6 elastic_tangent(double void_ratio) const;
+
+private:
+  struct Plane
+  {
+    Vector3 normal;
+    Vector3 dual;                        ///< m = A⁻¹ n: f = c σ m and ε = (1/l) Σ w sym(m ⊗ δ)
+    double weight;
+    Eigen::Matrix<double, 3, 6> spread;  ///< P(m): (σ m) = P σ_voigt and sym(m ⊗ δ) = Pᵀ δ
+  };
+
+  /// Scale of the static hypothesis c = 1 / ((N/V) l) at void ratio e, and d ln c / de.
+  double force_scale(double void_ratio) const;
+  double force_scale_log_derivative(double void_ratio) const;
+
+  /// tan Φ_p and its derivatives with respect to p' and e.
+  void interlocking(double void_ratio, double mean_stress, double &tan_phi_p,
+                    double &d_tan_phi_p_d_mean_stress, double &d_tan_phi_p_d_void_ratio) const;
+
+  struct StepContext;
+  struct Evaluation;
+  /// What a step needs of its start state, computed once per step.
+  void prepare_step(const ChangHicherState &start, const Vector6 &strain_increment,
+                    double void_ratio_end, StepContext &step) const;
+  /// Residual (and Jacobian) of the step equations at a trial stress; false if inadmissible.
+  bool evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
+                bool want_jacobian, Evaluation &evaluation) const;
+  /// Local error of the step's flow integration, as a strain.
+  Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
+                                 const Evaluation &evaluation) const;
+
+  ChangHicherParameters parameters_;
+  std::vector<Plane> planes_;
+  double normal_stiffness_, tangential_stiffness_, plastic_stiffness_;
+  double tan_phi_mu_, tan_phi_0_;
+  Matrix6 elastic_compliance_unit_;  ///< Σ w Pᵀ C_e P: the elastic compliance is (c/l) times it
+};
+}  // namespace suffusion::material

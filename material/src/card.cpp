@@ -1,0 +1,188 @@
+#include "suffusion/material/card.hpp"
+
+#include "suffusion/material/plane_rule.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace suffusion::material
+{
+namespace
+{
+using json = nlohmann::json;
+
+/// Reads the keys of one model, remembering which it used so that the rest can be rejected.
+class KeyReader
+{
+public:
+  KeyReader(const json &card, const std::string &source) : card_(card), source_(source) {}
+
+  [[noreturn]] void fail(const std::string &key, const std::string &reason) const
+  {
+    throw CardError(source_ + ": key '" + key + "': " + reason);
+  }
+
+  /// A number in [low, high] (open ends where `open_low`/`open_high`); required unless a default is given.
+  void number(const std::string &key, double &value, double low, double high, bool required,
+              bool open_low = false, bool open_high = false)
+  {
+    used_.insert(key);
+    const auto it = card_.find(key);
+    if (it == card_.end())
+    {
+      if (required)
+        fail(key, "missing");
+      return;
+    }
+    if (!it->is_number())
+      fail(key, "must be a number, got " + std::string(it->type_name()));
+    const double v = it->get<double>();
+    const bool below = open_low ? !(v > low) : !(v >= low);
+    const bool above = open_high ? !(v < high) : !(v <= high);
+    if (!std::isfinite(v) || below || above)
+    {
+      std::ostringstream range;
+      range << (open_low ? "(" : "[") << low << ", " << high << (open_high ? ")" : "]");
+      std::ostringstream got;
+      got << v;
+      fail(key, "value " + got.str() + " is out of range " + range.str());
+    }
+    value = v;
+  }
+
+  void text(const std::string &key, std::string &value, bool required)
+  {
+    used_.insert(key);
+    const auto it = card_.find(key);
+    if (it == card_.end())
+    {
+      if (required)
+        fail(key, "missing");
+      return;
+    }
+    if (!it->is_string())
+      fail(key, "must be a string, got " + std::string(it->type_name()));
+    value = it->get<std::string>();
+  }
+
+  void reject_unknown() const
+  {
+    for (auto it = card_.begin(); it != card_.end(); ++it)
+      if (!used_.count(it.key()))
+        fail(it.key(), "unknown key for model '" + card_.at("model").get<std::string>() + "'");
+  }
+
+private:
+  const json &card_;
+  std::string source_;
+  std::set<std::string> used_;
+};
+
+ChangHicherParameters parse_chang_hicher(KeyReader &keys)
+{
+  ChangHicherParameters p;
+  const double inf = HUGE_VAL;
+  keys.text("planes", p.planes, false);
+  PlaneRule rule;
+  if (!make_plane_rule(p.planes, rule))
+  {
+    std::string names;
+    for (const auto &name : plane_rule_names())
+      names += (names.empty() ? "" : ", ") + name;
+    keys.fail("planes", "unknown rule '" + p.planes + "' (known: " + names + ")");
+  }
+  keys.number("e0", p.e0, 0.0, 10.0, true, true);
+  keys.number("contact_density", p.contact_density, 0.0, inf, true, true, true);
+  keys.number("branch_length", p.branch_length, 0.0, inf, true, true, true);
+  keys.number("kn_over_d", p.kn_over_d, 0.0, inf, true, true, true);
+  keys.number("kt_over_kn", p.kt_over_kn, 0.0, 10.0, true, true);
+  keys.number("kp_over_kn", p.kp_over_kn, 0.0, inf, true, true, true);
+  keys.number("e_ref", p.e_ref, 0.0, 10.0, true, true);
+  keys.number("p_ref", p.p_ref, 0.0, inf, true, true, true);
+  keys.number("lambda", p.lambda, 0.0, 1.0, true);
+  keys.number("phi_mu_deg", p.phi_mu_deg, 0.0, 89.0, true, true);
+  keys.number("phi_0_deg", p.phi_0_deg, 0.0, 89.0, true);
+  keys.number("m", p.m, 0.0, 20.0, true);
+  keys.number("p_floor", p.p_floor, 0.0, inf, false, true, true);
+  keys.number("tolerance", p.tolerance, 1e-12, 0.1, false);
+  return p;
+}
+
+MohrCoulombParameters parse_mohr_coulomb(KeyReader &keys)
+{
+  MohrCoulombParameters p;
+  keys.number("young", p.young, 0.0, HUGE_VAL, true, true, true);
+  keys.number("poisson", p.poisson, -1.0, 0.5, true, true, true);
+  keys.number("cohesion", p.cohesion, 0.0, HUGE_VAL, true, false, true);
+  keys.number("phi_deg", p.phi_deg, 0.0, 89.0, true);
+  keys.number("psi_deg", p.psi_deg, 0.0, 89.0, true);
+  if (p.psi_deg > p.phi_deg)
+    keys.fail("psi_deg", "dilatancy angle larger than the friction angle");
+  return p;
+}
+
+LinearElasticParameters parse_linear_elastic(KeyReader &keys)
+{
+  LinearElasticParameters p;
+  keys.number("young", p.young, 0.0, HUGE_VAL, true, true, true);
+  keys.number("poisson", p.poisson, -1.0, 0.5, true, true, true);
+  return p;
+}
+}  // namespace
+
+MaterialCard parse_card(const json &card, const std::string &source)
+{
+  if (!card.is_object())
+    throw CardError(source + ": a card must be a JSON object");
+  KeyReader keys(card, source);
+  MaterialCard result;
+  result.source = source;
+  keys.text("model", result.model, true);
+  if (result.model == "chang-hicher")
+    result.parameters = parse_chang_hicher(keys);
+  else if (result.model == "mohr-coulomb")
+    result.parameters = parse_mohr_coulomb(keys);
+  else if (result.model == "linear-elastic")
+    result.parameters = parse_linear_elastic(keys);
+  else
+    keys.fail("model", "unknown model '" + result.model +
+                           "' (known: chang-hicher, mohr-coulomb, linear-elastic)");
+  keys.reject_unknown();
+  return result;
+}
+
+MaterialCard read_card(const std::string &path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw CardError(path + ": cannot open the card file");
+  json card;
+  try
+  {
+    card = json::parse(in);
+  }
+  catch (const json::parse_error &error)
+  {
+    throw CardError(path + ": not valid JSON: " + error.what());
+  }
+  return parse_card(card, path);
+}
+
+nlohmann::json to_json(const ChangHicherParameters &p)
+{
+  return {{"model", "chang-hicher"},     {"planes", p.planes},
+          {"e0", p.e0},                  {"contact_density", p.contact_density},
+          {"branch_length", p.branch_length}, {"kn_over_d", p.kn_over_d},
+          {"kt_over_kn", p.kt_over_kn},  {"kp_over_kn", p.kp_over_kn},
+          {"e_ref", p.e_ref},            {"p_ref", p.p_ref},
+          {"lambda", p.lambda},          {"phi_mu_deg", p.phi_mu_deg},
+          {"phi_0_deg", p.phi_0_deg},    {"m", p.m},
+          {"p_floor", p.p_floor},        {"tolerance", p.tolerance}};
+}
+}  // namespace suffusion::material

@@ -1,0 +1,13 @@
+# Material tests: the law, its integration, the driver and the cards.
+add_executable(test_material
+  test_plane_rule.cpp
+  test_chang_hicher.cpp
+  #test_integration.cpp
+  #test_driver.cpp
+  #test_card.cpp
+)
+target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_material PRIVATE
+  SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SUFFUSION_BINARY_DIR="${CMAKE_BINARY_DIR}")
+gtest_discover_tests(test_material DISCOVERY_TIMEOUT 60)

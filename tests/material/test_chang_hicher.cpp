@@ -1,0 +1,167 @@
+// The law's micromechanics: static hypothesis, elasticity, the consistent tangent, objectivity.
+
+#include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+
+using namespace suffusion::material;
+
+namespace
+{
+const ChangHicherParameters seed{};  // the defaults are the seed's Table 2
+
+Vector6 isotropic(double p) { return (Vector6() << p, p, p, 0, 0, 0).finished(); }
+
+/// The state after a drained-triaxial-like strain path into the plastic regime.
+ChangHicherState sheared_state(const ChangHicherLaw &law, double axial, int steps)
+{
+  ChangHicherState state = law.initial_state(isotropic(100e3), seed.e0), next;
+  const Vector6 increment = (Vector6() << axial / steps, -0.05 * axial / steps, -0.05 * axial / steps, 0, 0, 0).finished();
+  for (int i = 0; i < steps; ++i)
+  {
+    EXPECT_EQ(law.integrate_substepped(state, increment, 0.0, next, nullptr).status, IntegrationStatus::ok);
+    state = next;
+  }
+  return state;
+}
+}  // namespace
+
+TEST(ChangHicher, IsotropicBulkModulusIsNlSquaredKnOverNine)
+{
+  const ChangHicherLaw law(seed);
+  const Matrix6 tangent = law.elastic_tangent(seed.e0);
+  // K = (N/V) l² k_n / 9 with N/V = ρ / l³ at e0 and k_n = (k_n/D) l.
+  const double l = seed.branch_length;
+  const double expected = seed.contact_density / (l * l * l) * l * l * seed.kn_over_d * l / 9.0;
+  const double bulk = tangent.topLeftCorner<3, 3>().sum() / 9.0;
+  EXPECT_NEAR(bulk, expected, 1e-9 * expected);
+  // The same from an actual isotropic increment of the integrator (no sliding at r = 0).
+  ChangHicherState start = law.initial_state(isotropic(100e3), seed.e0), end;
+  // A volumetric strain at constant e would need e to stay put: use a tiny one and compare.
+  const double strain = 1e-7;
+  ASSERT_EQ(law.integrate(start, (Vector6() << strain, strain, strain, 0, 0, 0).finished(), 0.0, end, nullptr).status,
+            IntegrationStatus::ok);
+  const double measured = (mean_stress(end.stress) - 100e3) / (3 * strain);
+  // The void ratio falls with the strain, so N/V rises (Eq. 14) and the pre-stress adds
+  // p (1+e) d ln c/de = p (1 + 2e)/e to the tangent bulk modulus.
+  const double with_contact_growth = expected + 100e3 * (1 + 2 * seed.e0) / seed.e0;
+  EXPECT_NEAR(measured, with_contact_growth, 1e-5 * expected);
+  EXPECT_GT(std::abs(measured - expected), 1e-3 * expected);  // the growth term is really there
+}
+
+TEST(ChangHicher, StaticHypothesisReproducesTheStress)
+{
+  // σ = (N l / V) Σ w f ⊗ n with f = σ A⁻¹ n / ((N/V) l): exact for any stress and rule.
+  for (const std::string rule_name : {"bazant-oh-21", "bazant-oh-33", "bazant-oh-37"})
+  {
+    PlaneRule rule;
+    ASSERT_TRUE(make_plane_rule(rule_name, rule));
+    Matrix3 fabric = Matrix3::Zero();
+    for (std::size_t a = 0; a < rule.normals.size(); ++a)
+      fabric += rule.weights[a] * rule.normals[a] * rule.normals[a].transpose();
+    Matrix3 stress;
+    stress << 120e3, 15e3, -7e3, 15e3, 80e3, 22e3, -7e3, 22e3, 95e3;
+    const double nl_over_v = 3.14e9 * 1e-3;
+    Matrix3 rebuilt = Matrix3::Zero();
+    for (std::size_t a = 0; a < rule.normals.size(); ++a)
+    {
+      const Vector3 force = stress * fabric.inverse() * rule.normals[a] / nl_over_v;
+      rebuilt += nl_over_v * rule.weights[a] * force * rule.normals[a].transpose();
+    }
+    EXPECT_LT((rebuilt - stress).norm(), 1e-9 * stress.norm()) << rule_name;
+  }
+}
+
+TEST(ChangHicher, ConsistentTangentMatchesFiniteDifferencesInThePlasticRegime)
+{
+  for (const std::string rule : {"bazant-oh-21", "bazant-oh-37"})
+  {
+    ChangHicherParameters p = seed;
+    p.planes = rule;
+    const ChangHicherLaw law(p);
+    const ChangHicherState start = sheared_state(law, 0.004, 40);
+    ASSERT_GT(law.max_mobilised_ratio(start), 0.5);
+    // A loading increment with shear and volume change, so that every term of the tangent acts.
+    const Vector6 increment = (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
+    ChangHicherState end;
+    Matrix6 tangent;
+    IntegrationOptions options;
+    options.tolerance = 1e-2;  // one step, no sub-steps: the tangent is then exactly consistent
+    const IntegrationReport report = law.integrate(start, increment, 0.0, end, &tangent, options);
+    ASSERT_EQ(report.status, IntegrationStatus::ok);
+    Matrix6 numerical;
+    const double h = 1e-9;
+    for (int j = 0; j < 6; ++j)
+    {
+      Vector6 plus = increment, minus = increment;
+      plus[j] += h;
+      minus[j] -= h;
+      ChangHicherState end_plus, end_minus;
+      ASSERT_EQ(law.integrate(start, plus, 0.0, end_plus, nullptr, options).status, IntegrationStatus::ok);
+      ASSERT_EQ(law.integrate(start, minus, 0.0, end_minus, nullptr, options).status, IntegrationStatus::ok);
+      numerical.col(j) = (end_plus.stress - end_minus.stress) / (2 * h);
+    }
+    const double error = (tangent - numerical).norm() / numerical.norm();
+    EXPECT_LT(error, 1e-5) << rule << "\nanalytical\n" << tangent << "\nnumerical\n" << numerical;
+  }
+}
+
+TEST(ChangHicher, ConsistentTangentIncludesErosion)
+{
+  // The tangent at a step that also raises fe: e then depends on both, and the test checks that
+  // the void-ratio coupling of the tangent is right when N/V and tan Φ_p move with erosion.
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = sheared_state(law, 0.003, 30);
+  // Generic, not axisymmetric: at σ2 = σ3 the lateral planes carry no shear, and their
+  // contraction ∝ |T| has a kink there where no derivative exists.
+  const Vector6 increment = (Vector6() << 1e-5, -2e-6, -3e-6, 2e-6, -1e-6, 1e-6).finished();
+  IntegrationOptions options;
+  options.tolerance = 1e-2;
+  ChangHicherState end;
+  Matrix6 tangent;
+  ASSERT_EQ(law.integrate(start, increment, 0.002, end, &tangent, options).status, IntegrationStatus::ok);
+  Matrix6 numerical;
+  const double h = 1e-9;
+  for (int j = 0; j < 6; ++j)
+  {
+    Vector6 plus = increment, minus = increment;
+    plus[j] += h;
+    minus[j] -= h;
+    ChangHicherState a, b;
+    ASSERT_EQ(law.integrate(start, plus, 0.002, a, nullptr, options).status, IntegrationStatus::ok);
+    ASSERT_EQ(law.integrate(start, minus, 0.002, b, nullptr, options).status, IntegrationStatus::ok);
+    numerical.col(j) = (a.stress - b.stress) / (2 * h);
+  }
+  EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-5);
+}
+
+TEST(ChangHicher, RotatedLoadingGivesTheRotatedResponse)
+{
+  // Objectivity up to the rule's anisotropy: rotating a triaxial path rotates the stress
+  // response. The 37-plane rule is exact to degree 11, so the difference is small but not zero;
+  // a rotation by a symmetry of the rule (90° about an axis) must be exact.
+  const ChangHicherLaw law(seed);
+  auto run = [&](const Matrix3 &rotation) {
+    ChangHicherState state = law.initial_state(isotropic(100e3), seed.e0), next;
+    const Matrix3 strain = rotation * Vector3(1e-4, -5e-6, -5e-6).asDiagonal() * rotation.transpose();
+    for (int i = 0; i < 40; ++i)
+    {
+      EXPECT_EQ(law.integrate_substepped(state, strain_voigt(strain), 0.0, next, nullptr).status, IntegrationStatus::ok);
+      state = next;
+    }
+    return stress_tensor(state.stress);
+  };
+  const Matrix3 reference = run(Matrix3::Identity());
+  const Matrix3 quarter = Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ()).toRotationMatrix();
+  EXPECT_LT((quarter.transpose() * run(quarter) * quarter - reference).norm(), 1e-8 * reference.norm());
+  const Matrix3 general = Eigen::AngleAxisd(0.7, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+  const Matrix3 back = general.transpose() * run(general) * general;
+  const double relative = (back - reference).norm() / reference.norm();
+  EXPECT_LT(relative, 2e-2);  // the rule's own directional error, measured ~1e-3
+  EXPECT_GT(relative, 0.0);
+}
