@@ -34,7 +34,11 @@ struct ChangHicherLaw::StepContext
   double scale = 0;        ///< c = 1/((N/V) l) at the end
   double scale_start = 0;  ///< and at the start
   Vector6 target;          ///< ε(σ_n) + Δε: what the elastic–plastic strain of σ_{n+1} must equal
-  std::array<bool, max_planes> sheared_at_start;
+  /// Weights of the end direction t and ratio r in the step's flow direction: ½ and ½ (the
+  /// trapezoidal rule) for a plane sheared at the start; 1 and ½ for one pressed but unsheared
+  /// (r = 0 there, no direction yet); 1 and 1 for one that carried no force at all (0/0: from
+  /// zero stress the exact path is radial and r is constant along it).
+  std::array<double, max_planes> direction_weight, ratio_weight;
   std::array<double, max_planes> ratio_start;
   std::array<Vector3, max_planes> direction_start;
 };
@@ -94,8 +98,20 @@ ChangHicherState ChangHicherLaw::initial_state(const Vector6 &stress, double voi
   state.void_ratio = void_ratio;
   state.eroded_fraction = 0;
   state.specific_volume = 1 + void_ratio;
-  for (auto &d : state.plastic_displacement)
-    d.setZero();
+  // Each plane starts on its hardening curve, as after a monotonic loading to this stress, so
+  // that an anisotropic initial stress is not an instant jump of sliding in the first step. The
+  // plastic displacements start at zero: only their increments enter the strain.
+  const double c = force_scale(void_ratio);
+  const double a = interlocking_friction(void_ratio, mean_stress(stress));
+  for (int k = 0; k < n_planes(); ++k)
+  {
+    state.plastic_displacement[k].setZero();
+    const Vector3 f = c * (planes_[k].spread * stress);
+    const double fn = f.dot(planes_[k].normal);
+    const double shear = (f - fn * planes_[k].normal).norm();
+    const double r = fn > 0 ? shear / fn : 0.0;
+    state.sliding[k] = r > 0 && r < a ? shear * a / (plastic_stiffness_ * (a - r)) : 0.0;
+  }
   return state;
 }
 
@@ -177,9 +193,12 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
     // Round-off leaves a shear of ~1e-16 |f| on planes that carry none; its direction is noise,
     // and averaging it into the flow direction would break the symmetry of the response.
     const double shear = fs.norm();
-    step.sheared_at_start[k] = shear > 1e-12 * f.norm() && fn > 0;
-    step.ratio_start[k] = step.sheared_at_start[k] ? shear / fn : 0.0;
-    step.direction_start[k] = step.sheared_at_start[k] ? Vector3(fs / shear) : Vector3::Zero();
+    const bool sheared = shear > 1e-12 * f.norm() && fn > 0;
+    const bool loaded = fn > 1e-12 * step.scale_start * parameters_.p_floor;
+    step.direction_weight[k] = sheared ? 0.5 : 1.0;
+    step.ratio_weight[k] = loaded ? 0.5 : 1.0;
+    step.ratio_start[k] = sheared ? shear / fn : 0.0;
+    step.direction_start[k] = sheared ? Vector3(fs / shear) : Vector3::Zero();
   }
 }
 
@@ -238,9 +257,9 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
     // flow directions (second order; the hyperbola itself is exact, so only this has an error).
     // A plane unsheared at the start has r = 0 there and takes the end's shear direction.
     const Vector3 t = fs / shear;
-    const bool sheared = step.sheared_at_start[k];
-    const Vector3 direction = sheared ? Vector3(0.5 * (t + step.direction_start[k])) : t;
-    const Vector3 flow = direction + (tan_phi_0_ - 0.5 * (r + step.ratio_start[k])) * n;
+    const double alpha_t = step.direction_weight[k], alpha_r = step.ratio_weight[k];
+    const Vector3 flow = alpha_t * t + (1 - alpha_t) * step.direction_start[k] +
+                         (tan_phi_0_ - alpha_r * r - (1 - alpha_r) * step.ratio_start[k]) * n;
     const double d_sliding = std::max(increment, 0.0);
     const Eigen::Matrix<double, 6, 1> spread_flow = plane.spread.transpose() * flow;
     if (loading)
@@ -258,8 +277,8 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
     const double d_sliding_d_friction = -shear * r / (kp * gap * gap);
     Matrix3 local = flow * d_sliding_d_force.transpose();
     if (d_sliding > 0)
-      local += d_sliding * ((sheared ? 0.5 : 1.0) / shear * (Matrix3::Identity() - n * n.transpose() - t * t.transpose()) -
-                            0.5 * n * ratio_gradient.transpose());
+      local += d_sliding * (alpha_t / shear * (Matrix3::Identity() - n * n.transpose() - t * t.transpose()) -
+                            alpha_r * n * ratio_gradient.transpose());
     out.jacobian += (plane.weight * c / l) * (plane.spread.transpose() * local * plane.spread);
     friction_coupling += (plane.weight / l) * d_sliding_d_friction * spread_flow;
     if (loading)
@@ -303,10 +322,8 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
     double sliding_middle, unused;
     const Vector3 flow_end = flow_at(step.scale, stress, unused, evaluation.interlocking);
     const Vector3 flow_middle = flow_at(c_middle, middle, sliding_middle, a_middle);
-    const Vector3 flow_start =
-      step.sheared_at_start[k]
-        ? Vector3(step.direction_start[k] + (tan_phi_0_ - step.ratio_start[k]) * n)
-        : Vector3(flow_end - flow_end.dot(n) * n + tan_phi_0_ * n);
+    // The start direction as the step's rule sees it (see StepContext).
+    const Vector3 flow_start = 2 * evaluation.plastic_increment[k] / d_sliding - flow_end;
     sliding_middle = std::clamp(sliding_middle, start.sliding[k], evaluation.sliding[k]);
     const double first = sliding_middle - start.sliding[k], second = evaluation.sliding[k] - sliding_middle;
     const Vector3 one_interval = evaluation.plastic_increment[k];
@@ -314,6 +331,45 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
     error += (plane.weight / l) * (4.0 / 3.0) * (plane.spread.transpose() * (one_interval - two_intervals));
   }
   return error;
+}
+
+bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, Vector6 &stress,
+                                  Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu,
+                                  int &iterations) const
+{
+  if (!evaluate(stress, context, true, true, evaluation))
+    return false;
+  Evaluation trial;
+  constexpr int max_iterations = 30;
+  for (iterations = 1; iterations <= max_iterations; ++iterations)
+  {
+    lu.compute(evaluation.jacobian);
+    const Vector6 correction = -lu.solve(evaluation.residual);
+    if (!correction.allFinite())
+      return false;
+    if (correction.cwiseAbs().maxCoeff() <= tolerance * std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor))
+      return true;
+    // Backtrack to stay inside the admissible set (every plane below its asymptote) and to make
+    // the residual decrease.
+    const double residual_norm = evaluation.residual.norm();
+    double step = 1.0;
+    bool accepted = false;
+    for (int halving = 0; halving < 30; ++halving)
+    {
+      if (evaluate(stress + step * correction, context, false, true, trial) &&
+          (trial.residual.norm() < (1 - 1e-4 * step) * residual_norm || halving >= 6))
+      {
+        accepted = true;
+        break;
+      }
+      step *= 0.5;
+    }
+    if (!accepted)
+      return false;
+    stress += step * correction;
+    std::swap(evaluation, trial);
+  }
+  return false;
 }
 
 IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
@@ -343,49 +399,24 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   const double l = parameters_.branch_length;
   StepContext context;
   prepare_step(start, strain_increment, e, context);
-  const double stress_scale = std::max(start.stress.cwiseAbs().maxCoeff(), parameters_.p_floor);
   const double newton_tolerance = std::min(1e-10, 1e-3 * tolerance);
 
-  Evaluation evaluation, trial;
+  Evaluation evaluation;
   Vector6 stress = start.stress;
-  if (!evaluate(stress, context, true, true, evaluation))
-  {
-    report.status = IntegrationStatus::failed;  // the start state itself is inadmissible
-    return report;
-  }
   Eigen::PartialPivLU<Matrix6> lu;
-  bool converged = false;
-  constexpr int max_iterations = 30;
-  for (int iteration = 0; iteration < max_iterations; ++iteration)
+  bool converged = solve_stress(context, newton_tolerance, stress, evaluation, lu,
+                                report.newton_iterations);
+  const double volume_strain = volumetric_strain(strain_increment);
+  if (!converged && volume_strain > 0)
   {
-    report.newton_iterations = iteration + 1;
-    lu.compute(evaluation.jacobian);
-    const Vector6 correction = -lu.solve(evaluation.residual);
-    if (!correction.allFinite())
-      break;
-    if (correction.cwiseAbs().maxCoeff() <= newton_tolerance * std::max(stress.cwiseAbs().maxCoeff(), stress_scale))
-    {
-      converged = true;
-      break;
-    }
-    // Backtrack to stay inside the admissible set (every plane below its asymptote) and to make
-    // the residual decrease.
-    const double residual_norm = evaluation.residual.norm();
-    double step = 1.0;
-    bool accepted = false;
-    for (int halving = 0; halving < 30; ++halving, step *= 0.5)
-    {
-      if (evaluate(stress + step * correction, context, false, true, trial) &&
-          (trial.residual.norm() < (1 - 1e-4 * step) * residual_norm || halving >= 6))
-      {
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted)
-      break;
-    stress += step * correction;
-    std::swap(evaluation, trial);
+    // From (near) zero stress every point of the ray towards an inadmissible elastic trial is
+    // inadmissible too (the law is homogeneous in σ), so the line search cannot help. An
+    // isotropic compression of the start is admissible and a better start for Newton.
+    const double bulk = l * normal_stiffness_ / (9.0 * context.scale);
+    stress = start.stress + bulk * volume_strain * voigt_identity;
+    int more = 0;
+    converged = solve_stress(context, newton_tolerance, stress, evaluation, lu, more);
+    report.newton_iterations += more;
   }
 
   if (!converged)
@@ -393,7 +424,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     // An increment that pulls the grains apart: the elastic estimate of the end mean stress
     // (volumetric response of linear contacts, ε_v = 9 p c / (l k_n)) falls to zero or below.
     const double mean_end = (mean_stress(start.stress) * context.scale_start +
-                             volumetric_strain(strain_increment) * l * normal_stiffness_ / 9.0) / context.scale;
+                             volume_strain * l * normal_stiffness_ / 9.0) / context.scale;
     if (mean_end <= 0)
     {
       end = start;
@@ -418,7 +449,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   if (report.error_estimate > tolerance)
   {
     report.status = IntegrationStatus::needs_smaller_step;
-    report.suggested_step_factor = std::clamp(0.9 * std::sqrt(tolerance / report.error_estimate), 0.05, 0.9);
+    report.suggested_step_factor = std::clamp(0.9 * std::cbrt(tolerance / report.error_estimate), 0.1, 0.9);
     return report;
   }
 
@@ -465,7 +496,7 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
       ++total.substeps;
       total.error_estimate = step.error_estimate;
       total.tension_cutoff = total.tension_cutoff || step.tension_cutoff;
-      const double grow = step.error_estimate > 0 ? 0.9 * std::sqrt(tolerance / step.error_estimate) : 2.0;
+      const double grow = step.error_estimate > 0 ? 0.9 * std::cbrt(tolerance / step.error_estimate) : 2.0;
       fraction *= std::clamp(grow, 0.2, 2.0);
       continue;
     }

@@ -2,9 +2,9 @@
 add_executable(test_material
   test_plane_rule.cpp
   test_chang_hicher.cpp
-  #test_integration.cpp
-  #test_driver.cpp
-  #test_card.cpp
+  test_integration.cpp
+  test_driver.cpp
+  test_card.cpp
 )
 target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(test_material PRIVATE

@@ -19,6 +19,7 @@
 #include "suffusion/material/voigt.hpp"
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 
 #include <array>
 #include <vector>
@@ -46,7 +47,7 @@ struct IntegrationOptions
 {
   double tolerance = 0;        ///< relative stress error; 0 takes the card's
   bool want_tangent = true;    ///< compute the consistent tangent
-  int max_substeps = 1000;     ///< for integrate_substepped
+  int max_substeps = 100000;   ///< for integrate_substepped: the smallest sub-step is 1/max_substeps
 };
 
 class ChangHicherLaw
@@ -110,6 +111,9 @@ private:
   /// Residual (and Jacobian) of the step equations at a trial stress; false if inadmissible.
   bool evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
                 bool want_jacobian, Evaluation &evaluation) const;
+  /// Newton on σ from the given start, backtracking to stay admissible; false if it stalls.
+  bool solve_stress(const StepContext &context, double tolerance, Vector6 &stress,
+                    Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const;
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;

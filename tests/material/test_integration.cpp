@@ -1,0 +1,224 @@
+// The hard cases of MODEL.md: the integrator survives them, or says it cannot, never garbage.
+
+#include "load_tests.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace suffusion::material;
+
+namespace
+{
+const ChangHicherParameters seed{};
+
+Vector6 isotropic(double p) { return (Vector6() << p, p, p, 0, 0, 0).finished(); }
+
+/// The state after drained loading to η at 100 kPa (stress-controlled, as the erosion test).
+ChangHicherState loaded_to(const ChangHicherLaw &law, double eta)
+{
+  MaterialPoint point(law, law.initial_state(isotropic(100e3), seed.e0));
+  const double axial = 100e3 * (3 + 2 * eta) / (3 - eta);
+  for (int i = 1; i <= 50; ++i)
+  {
+    ControlledStep step;
+    step.stress_controlled = {true, true, true, false, false, false};
+    step.stress_end << 100e3 + (axial - 100e3) * i / 50, 100e3, 100e3, 0, 0, 0;
+    EXPECT_TRUE(point.apply(step));
+  }
+  return point.state();
+}
+
+/// Every plane strictly below its asymptote, every number finite.
+void expect_admissible(const ChangHicherLaw &law, const ChangHicherState &state)
+{
+  EXPECT_TRUE(state.stress.allFinite());
+  EXPECT_TRUE(std::isfinite(state.void_ratio));
+  EXPECT_LT(law.max_mobilised_ratio(state), 1.0);
+}
+}  // namespace
+
+TEST(HardCases, ExtensionAtTheSurfaceOpensThePointInsteadOfTension)
+{
+  // p' → 0: a small stress and a strain that pulls the grains apart.
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = law.initial_state(isotropic(50.0), seed.e0);
+  ChangHicherState end;
+  Matrix6 tangent;
+  const IntegrationReport report =
+    law.integrate_substepped(start, (Vector6() << -1e-3, -1e-3, -1e-3, 0, 0, 0).finished(), 0.0, end, &tangent);
+  ASSERT_EQ(report.status, IntegrationStatus::ok);
+  EXPECT_TRUE(report.tension_cutoff);
+  EXPECT_EQ(end.stress, Vector6::Zero());  // no tension
+  EXPECT_TRUE(tangent.allFinite());
+  // From the open state, compression is carried again.
+  ChangHicherState again;
+  ASSERT_EQ(law.integrate_substepped(end, (Vector6() << 1e-4, 1e-4, 1e-4, 0, 0, 0).finished(), 0.0, again, nullptr).status,
+            IntegrationStatus::ok);
+  EXPECT_GT(mean_stress(again.stress), 0);
+  expect_admissible(law, again);
+}
+
+TEST(HardCases, GravityStartsFromZeroStress)
+{
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = law.initial_state(Vector6::Zero(), seed.e0);
+  ChangHicherState end;
+  Matrix6 tangent;
+  // One-dimensional compression from nothing, as the first gravity increment of an FE run.
+  ASSERT_EQ(law.integrate_substepped(start, (Vector6() << 1e-5, 0, 0, 0, 0, 0).finished(), 0.0, end, &tangent).status,
+            IntegrationStatus::ok);
+  EXPECT_GT(end.stress[0], 0);
+  EXPECT_GT(end.stress[1], 0);
+  expect_admissible(law, end);
+}
+
+TEST(HardCases, ShearBeyondTheAsymptoteIsRefusedNotReturned)
+{
+  // A shear strain so large that, at constant volume and p' ~ 1 kPa, no admissible stress
+  // exists within the sub-step budget: either an admissible state or a refusal.
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = law.initial_state(isotropic(1e3), seed.e0);
+  ChangHicherState end;
+  IntegrationOptions options;
+  options.max_substeps = 50;
+  const IntegrationReport report =
+    law.integrate_substepped(start, (Vector6() << 0.05, -0.05, 0, 0.05, 0, 0).finished(), 0.0, end, nullptr, options);
+  if (report.status == IntegrationStatus::ok)
+    expect_admissible(law, end);
+  else
+    EXPECT_EQ(report.status, IntegrationStatus::failed);
+}
+
+TEST(HardCases, HundredTimesTheUsualIncrementSubsteps)
+{
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = loaded_to(law, 0.5);
+  const Vector6 usual = (Vector6() << 5e-4, -5e-5, -5e-5, 0, 0, 0).finished();
+  ChangHicherState big, fine = start, next;
+  const IntegrationReport report = law.integrate_substepped(start, 100 * usual, 0.0, big, nullptr);
+  ASSERT_EQ(report.status, IntegrationStatus::ok);
+  EXPECT_GT(report.substeps, 1);
+  for (int i = 0; i < 100; ++i)
+  {
+    ASSERT_EQ(law.integrate_substepped(fine, usual, 0.0, next, nullptr).status, IntegrationStatus::ok);
+    fine = next;
+  }
+  // The same end within the accumulated tolerance of both integrations.
+  EXPECT_LT((big.stress - fine.stress).norm() / fine.stress.norm(), 1e-4);
+  expect_admissible(law, big);
+  // And the one-step integrator alone refuses it rather than returning a large error.
+  EXPECT_EQ(law.integrate(start, 100 * usual, 0.0, next, nullptr).status, IntegrationStatus::needs_smaller_step);
+}
+
+TEST(HardCases, UnloadingIsElasticAndReloadingRejoinsTheCurve)
+{
+  const ChangHicherLaw law(seed);
+  const ChangHicherState loaded = loaded_to(law, 0.7);
+  // Unloading the axial stress: the planes' sliding must not change.
+  MaterialPoint point(law, loaded);
+  ControlledStep down;
+  down.stress_controlled = {true, true, true, false, false, false};
+  down.stress_end << 120e3, 100e3, 100e3, 0, 0, 0;
+  ASSERT_TRUE(point.apply(down));
+  for (int k = 0; k < law.n_planes(); ++k)
+    EXPECT_EQ(point.state().sliding[k], loaded.sliding[k]);
+  // Reloading to the same stress returns to the same sliding (the hyperbola is a memory).
+  ControlledStep up = down;
+  up.stress_end = loaded.stress;
+  ASSERT_TRUE(point.apply(up));
+  for (int k = 0; k < law.n_planes(); ++k)
+    EXPECT_NEAR(point.state().sliding[k], loaded.sliding[k], 1e-9 * (loaded.sliding[k] + 1e-12));
+}
+
+TEST(HardCases, OnePercentErosionJumpInOneStep)
+{
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = loaded_to(law, 0.57);
+  ChangHicherState jump;
+  ASSERT_EQ(law.integrate_substepped(start, Vector6::Zero(), 0.01, jump, nullptr).status, IntegrationStatus::ok);
+  expect_admissible(law, jump);
+  // The void ratio carries exactly the extracted volume at constant volume (Eq. 19).
+  EXPECT_NEAR(jump.void_ratio, 0.01 * (1 + start.void_ratio) / 0.99 + start.void_ratio, 1e-12);
+  // At zero strain the stress drops instead of the strain growing: fewer contacts, less friction.
+  EXPECT_LT(jump.stress[0], start.stress[0]);
+}
+
+TEST(HardCases, ErosionNearFailureAboveTheCriticalStateRatio)
+{
+  // η = 0.86 fails near fe ≈ 3 %: stepping right up to it in 0.1 % steps at constant stress
+  // either reaches equilibrium or reports no equilibrium, and never returns a broken state.
+  const ChangHicherLaw law(seed);
+  MaterialPoint point(law, loaded_to(law, 0.86));
+  const Vector6 stress = point.state().stress;
+  bool failed = false;
+  for (int i = 1; i <= 60 && !failed; ++i)
+  {
+    ControlledStep step;
+    step.stress_controlled = {true, true, true, false, false, false};
+    step.stress_end = stress;
+    step.eroded_fraction_end = 0.001 * i;
+    failed = !point.apply(step);
+    expect_admissible(law, point.state());
+  }
+  EXPECT_TRUE(failed);
+  EXPECT_GT(point.state().eroded_fraction, 0.02);
+  EXPECT_LT(point.state().eroded_fraction, 0.04);
+}
+
+TEST(HardCases, UndrainedLoadingIsIsochoric)
+{
+  const ChangHicherLaw law(seed);
+  LoadTestOptions options;
+  options.axial_strain = 0.05;
+  const LoadTestResult result = run_load_test(law, "undrained-triaxial", options);
+  ASSERT_FALSE(result.failed);
+  for (const LoadRecord &r : result.records)
+  {
+    EXPECT_NEAR(volumetric_strain(r.strain), 0, 1e-12);
+    EXPECT_NEAR(r.void_ratio, seed.e0, 1e-12);
+  }
+  // The dense sample dilates when drained, so undrained its mean stress rises.
+  EXPECT_GT(mean_stress(result.records.back().stress), 100e3);
+}
+
+TEST(HardCases, TwoThousandRandomStrainPathsWithoutNaNOrSilentFailure)
+{
+  const ChangHicherLaw law(seed);
+  std::mt19937_64 random(20261213);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  int refused = 0, opened = 0, accepted = 0;
+  for (int path = 0; path < 2000; ++path)
+  {
+    ChangHicherState state = law.initial_state(isotropic(20e3 + 180e3 * uniform(random)), seed.e0), next;
+    for (int step = 0; step < 10; ++step)
+    {
+      // Mostly compressive increments of random direction and size (1e-6 to 1e-3).
+      Vector6 increment;
+      for (int a = 0; a < 6; ++a)
+        increment[a] = normal(random);
+      increment.head<3>().array() += 1.0;
+      increment *= std::pow(10.0, -6 + 3 * uniform(random)) / increment.norm();
+      const double fe = std::min(state.eroded_fraction + 0.002 * uniform(random), 0.1);
+      IntegrationOptions options;
+      options.max_substeps = 200;
+      const IntegrationReport report = law.integrate_substepped(state, increment, fe, next, nullptr, options);
+      if (report.status != IntegrationStatus::ok)
+      {
+        ASSERT_EQ(report.status, IntegrationStatus::failed);  // said, not silent
+        ++refused;
+        break;
+      }
+      ++accepted;
+      opened += report.tension_cutoff;
+      ASSERT_TRUE(next.stress.allFinite()) << "path " << path << " step " << step;
+      ASSERT_TRUE(std::isfinite(next.void_ratio));
+      ASSERT_LT(law.max_mobilised_ratio(next), 1.0) << "path " << path << " step " << step;
+      state = next;
+    }
+  }
+  EXPECT_GT(accepted, 15000);  // the paths are mostly feasible: the test exercises the integrator
+  RecordProperty("refused", refused);
+  RecordProperty("opened", opened);
+}
