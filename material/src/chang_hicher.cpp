@@ -281,9 +281,8 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
                             alpha_r * n * ratio_gradient.transpose());
     out.jacobian += (plane.weight * c / l) * (plane.spread.transpose() * local * plane.spread);
     friction_coupling += (plane.weight / l) * d_sliding_d_friction * spread_flow;
-    if (loading)
-      out.residual_void_ratio += (plane.weight / l) *
-                                 (log_derivative * required + d_sliding_d_friction * da_de) * spread_flow;
+    out.residual_void_ratio += (plane.weight / l) *
+                               (log_derivative * required + d_sliding_d_friction * da_de) * spread_flow;
   }
   out.residual = strain - step.target;
   if (want_jacobian)
@@ -466,6 +465,55 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   if (tangent && options.want_tangent)
     *tangent = lu.solve(Matrix6::Identity() +
                         (1 + e) * evaluation.residual_void_ratio * voigt_identity.transpose());
+  return report;
+}
+
+IntegrationReport ChangHicherLaw::integrate_forward_euler(const ChangHicherState &start,
+                                                          const Vector6 &strain_increment,
+                                                          double eroded_fraction_end, int substeps,
+                                                          ChangHicherState &end) const
+{
+  IntegrationReport report;
+  ChangHicherState current = start;
+  const Vector6 increment = strain_increment / substeps;
+  StepContext context;
+  Evaluation evaluation;
+  for (int k = 0; k < substeps; ++k)
+  {
+    const double fe = start.eroded_fraction + (eroded_fraction_end - start.eroded_fraction) * (k + 1) / substeps;
+    const double specific_volume = current.specific_volume * std::exp(-volumetric_strain(increment));
+    const double e = specific_volume / (1 - fe) - 1;
+    // The continuum tangent at the start of the sub-step, at its own void ratio (planes on their
+    // curve taken as loading).
+    prepare_step(current, Vector6::Zero(), current.void_ratio, context);
+    if (!evaluate(current.stress, context, true, true, evaluation))
+    {
+      report.status = IntegrationStatus::failed;
+      return report;
+    }
+    const Eigen::PartialPivLU<Matrix6> lu(evaluation.jacobian);
+    const Vector6 stress = current.stress +
+                           lu.solve(Matrix6::Identity() + (1 + current.void_ratio) * evaluation.residual_void_ratio *
+                                                            voigt_identity.transpose()) * increment;
+    // The history follows the explicit stress (the sliding is a function of it).
+    prepare_step(current, increment, e, context);
+    if (!evaluate(stress, context, false, false, evaluation))
+    {
+      report.status = IntegrationStatus::failed;
+      return report;
+    }
+    current.stress = stress;
+    current.void_ratio = e;
+    current.eroded_fraction = fe;
+    current.specific_volume = specific_volume;
+    for (int p = 0; p < n_planes(); ++p)
+    {
+      current.sliding[p] = evaluation.sliding[p];
+      current.plastic_displacement[p] += evaluation.plastic_increment[p];
+    }
+  }
+  report.substeps = substeps;
+  end = current;
   return report;
 }
 

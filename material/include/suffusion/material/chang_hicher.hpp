@@ -77,6 +77,13 @@ public:
                                          Matrix6 *tangent,
                                          const IntegrationOptions &options = {}) const;
 
+  /// Plain forward Euler on the continuum tangent with `substeps` equal sub-steps and no error
+  /// control: the baseline of the speed/error benchmark, not for production use.
+  IntegrationReport integrate_forward_euler(const ChangHicherState &start,
+                                            const Vector6 &strain_increment,
+                                            double eroded_fraction_end, int substeps,
+                                            ChangHicherState &end) const;
+
   /// Mobilised quantities of a state, for output: tan Φ_p, the critical void ratio and the largest
   /// ratio r/tan Φ_p over the planes (1 means a plane at its asymptote).
   double interlocking_friction(double void_ratio, double mean_stress) const;
