@@ -24,6 +24,43 @@ Eigen::Matrix<double, 3, 6> spread_matrix(const Vector3 &m)
 }
 
 const Vector6 voigt_identity = (Vector6() << 1, 1, 1, 0, 0, 0).finished();
+
+// The hot path spells out P's products: P has two non-zeros per column, and a dense 3×6 product
+// spent most of an update multiplying zeros.
+
+/// σ m for a Voigt stress: P(m) σ.
+inline Vector3 traction(const Vector6 &s, const Vector3 &m)
+{
+  return {s[0] * m[0] + s[3] * m[1] + s[4] * m[2], s[3] * m[0] + s[1] * m[1] + s[5] * m[2],
+          s[4] * m[0] + s[5] * m[1] + s[2] * m[2]};
+}
+
+/// sym(m ⊗ x) with engineering shears: P(m)ᵀ x.
+inline Vector6 symmetric_product(const Vector3 &m, const Vector3 &x)
+{
+  Vector6 v;
+  v << m[0] * x[0], m[1] * x[1], m[2] * x[2], m[0] * x[1] + m[1] * x[0], m[0] * x[2] + m[2] * x[0],
+    m[1] * x[2] + m[2] * x[1];
+  return v;
+}
+
+/// J += u ⊗ v, column by column (Eigen's generic outer-product and small-GEMM paths cost more).
+inline void add_outer(Matrix6 &jacobian, const Vector6 &u, const Vector6 &v)
+{
+  for (int j = 0; j < 6; ++j)
+    jacobian.col(j) += v[j] * u;
+}
+
+/// Σ β P(m)ᵀ P(m) over planes, from M = Σ β m ⊗ m alone (the entries are quadratic in m).
+Matrix6 spread_gram(const Matrix3 &M)
+{
+  Matrix6 g = Matrix6::Zero();
+  g(0, 0) = M(0, 0), g(1, 1) = M(1, 1), g(2, 2) = M(2, 2);
+  g(0, 3) = M(0, 1), g(0, 4) = M(0, 2), g(1, 3) = M(0, 1), g(1, 5) = M(1, 2), g(2, 4) = M(0, 2), g(2, 5) = M(1, 2);
+  g(3, 3) = M(0, 0) + M(1, 1), g(4, 4) = M(0, 0) + M(2, 2), g(5, 5) = M(1, 1) + M(2, 2);
+  g(3, 4) = M(1, 2), g(3, 5) = M(0, 2), g(4, 5) = M(0, 1);
+  return g.selfadjointView<Eigen::Upper>();
+}
 }  // namespace
 
 /// Everything one evaluation of the step equations produces.
@@ -71,6 +108,7 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
   normal_stiffness_ = parameters.kn_over_d * parameters.branch_length;
   tangential_stiffness_ = parameters.kt_over_kn * normal_stiffness_;
   plastic_stiffness_ = parameters.kp_over_kn * normal_stiffness_;
+  inverse_plastic_stiffness_ = 1.0 / plastic_stiffness_;
   tan_phi_mu_ = std::tan(parameters.phi_mu_deg * degree);
   tan_phi_0_ = std::tan(parameters.phi_0_deg * degree);
 
@@ -81,12 +119,13 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
     plane.normal = rule.normals[a];
     plane.dual = fabric_inverse * plane.normal;
     plane.weight = rule.weights[a];
-    plane.spread = spread_matrix(plane.dual);
+    plane.spread_normal = symmetric_product(plane.dual, plane.normal);
+    const Eigen::Matrix<double, 3, 6> spread = spread_matrix(plane.dual);
     const Matrix3 contact_compliance =
       Matrix3::Identity() / tangential_stiffness_ +
       (1.0 / normal_stiffness_ - 1.0 / tangential_stiffness_) * plane.normal * plane.normal.transpose();
     elastic_compliance_unit_ +=
-      plane.weight * plane.spread.transpose() * contact_compliance * plane.spread;
+      plane.weight * spread.transpose() * contact_compliance * spread;
     planes_.push_back(plane);
   }
 }
@@ -106,7 +145,7 @@ ChangHicherState ChangHicherLaw::initial_state(const Vector6 &stress, double voi
   for (int k = 0; k < n_planes(); ++k)
   {
     state.plastic_displacement[k].setZero();
-    const Vector3 f = c * (planes_[k].spread * stress);
+    const Vector3 f = c * traction(stress, planes_[k].dual);
     const double fn = f.dot(planes_[k].normal);
     const double shear = (f - fn * planes_[k].normal).norm();
     const double r = fn > 0 ? shear / fn : 0.0;
@@ -166,7 +205,7 @@ double ChangHicherLaw::max_mobilised_ratio(const ChangHicherState &state) const
   double largest = 0;
   for (const Plane &plane : planes_)
   {
-    const Vector3 f = c * (plane.spread * state.stress);
+    const Vector3 f = c * traction(state.stress, plane.dual);
     const double fn = f.dot(plane.normal);
     const double t = (f - fn * plane.normal).norm();
     if (t > 0)
@@ -187,7 +226,7 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
   for (int k = 0; k < n_planes(); ++k)
   {
     const Plane &plane = planes_[k];
-    const Vector3 f = step.scale_start * (plane.spread * start.stress);
+    const Vector3 f = step.scale_start * traction(start.stress, plane.dual);
     const double fn = f.dot(plane.normal);
     const Vector3 fs = f - fn * plane.normal;
     // Round-off leaves a shear of ~1e-16 |f| on planes that carry none; its direction is noise,
@@ -207,7 +246,6 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
 {
   const ChangHicherState &start = *step.start;
   const double l = parameters_.branch_length;
-  const double kp = plastic_stiffness_;
   const double c = step.scale;
   double a, da_dp, da_de;
   interlocking(step.void_ratio, mean_stress(stress), a, da_dp, da_de);
@@ -223,11 +261,14 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   Vector6 friction_coupling = Vector6::Zero();  // Σ (w/l) ∂Δ/∂a Pᵀ g: how tan Φ_p(p') couples in
   out.interlocking = a;
 
+  Matrix3 sliding_gram = Matrix3::Zero();  // Σ β m ⊗ m of the planes' (I − n⊗n) terms
+
   for (int k = 0; k < n_planes(); ++k)
   {
     const Plane &plane = planes_[k];
     const Vector3 &n = plane.normal;
-    const Vector3 f = c * (plane.spread * stress);
+    const Vector3 &m = plane.dual;
+    const Vector3 f = c * traction(stress, m);
     const double fn = f.dot(n);
     const Vector3 fs = f - fn * n;
     const double shear = fs.norm();
@@ -241,10 +282,13 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
       return false;
     if (shear == 0)
       continue;  // r = 0: the hyperbola asks for no sliding
-    const double r = shear / fn;
+    // Reciprocals once: divisions were a large share of an update.
+    const double inverse_normal = 1.0 / fn;
+    const double r = shear * inverse_normal;
     if (!(r < a))
       return false;  // beyond the asymptote: the plane slides freely, no equilibrium
-    const double required = shear * a / (kp * (a - r));  // closed-form inverse of Eq. 10
+    const double inverse_gap = 1.0 / (a - r);
+    const double required = shear * a * inverse_plastic_stiffness_ * inverse_gap;  // inverse of Eq. 10
     const double increment = required - sliding_start;
     // On the first iteration a plane that sits on its hardening curve is taken as loading, so
     // that the first Newton step is a tangent predictor instead of an elastic overshoot.
@@ -255,13 +299,13 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
 
     // Eq. 11 integrated by the trapezoidal rule over the step: the mean of the start and end
     // flow directions (second order; the hyperbola itself is exact, so only this has an error).
-    // A plane unsheared at the start has r = 0 there and takes the end's shear direction.
-    const Vector3 t = fs / shear;
+    const double inverse_shear = 1.0 / shear;
+    const Vector3 t = fs * inverse_shear;
     const double alpha_t = step.direction_weight[k], alpha_r = step.ratio_weight[k];
     const Vector3 flow = alpha_t * t + (1 - alpha_t) * step.direction_start[k] +
                          (tan_phi_0_ - alpha_r * r - (1 - alpha_r) * step.ratio_start[k]) * n;
     const double d_sliding = std::max(increment, 0.0);
-    const Eigen::Matrix<double, 6, 1> spread_flow = plane.spread.transpose() * flow;
+    const Vector6 spread_flow = symmetric_product(m, flow);
     if (loading)
     {
       out.sliding[k] = required;
@@ -271,22 +315,34 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
     if (!want_jacobian)
       continue;
 
-    const double gap = a - r;
-    const Vector3 ratio_gradient = (t - r * n) / fn;  // ∂r/∂f
-    const Vector3 d_sliding_d_force = (a * a * fn / (kp * gap * gap)) * ratio_gradient + (r * a / (kp * gap)) * n;
-    const double d_sliding_d_friction = -shear * r / (kp * gap * gap);
-    Matrix3 local = flow * d_sliding_d_force.transpose();
+    // dδ/df = g ⊗ ∂Δ/∂f + dΔ ∂g/∂f, with ∂g/∂f = α_t (I − n⊗n − t⊗t)/T − α_r n ⊗ ∂r/∂f; each
+    // outer product u ⊗ v maps to Pᵀu ⊗ Pᵀv in Voigt space.
+    const double hyperbola_slope = inverse_plastic_stiffness_ * inverse_gap;  // 1/(k_p (a − r))
+    const Vector3 ratio_gradient = (t - r * n) * inverse_normal;              // ∂r/∂f
+    const Vector3 d_sliding_d_force =
+      (a * a * fn * hyperbola_slope * inverse_gap) * ratio_gradient + (r * a * hyperbola_slope) * n;
+    const double d_sliding_d_friction = -shear * r * hyperbola_slope * inverse_gap;
+    const double scale = plane.weight * c / l;
+    add_outer(out.jacobian, scale * spread_flow, symmetric_product(m, d_sliding_d_force));
     if (d_sliding > 0)
-      local += d_sliding * (alpha_t / shear * (Matrix3::Identity() - n * n.transpose() - t * t.transpose()) -
-                            alpha_r * n * ratio_gradient.transpose());
-    out.jacobian += (plane.weight * c / l) * (plane.spread.transpose() * local * plane.spread);
+    {
+      const double beta = scale * d_sliding * alpha_t * inverse_shear;
+      sliding_gram.noalias() += beta * m * m.transpose();
+      const Vector6 spread_t = symmetric_product(m, t);
+      add_outer(out.jacobian, -beta * spread_t, spread_t);
+      add_outer(out.jacobian, -plane.spread_normal,
+                beta * plane.spread_normal + (scale * d_sliding * alpha_r) * symmetric_product(m, ratio_gradient));
+    }
     friction_coupling += (plane.weight / l) * d_sliding_d_friction * spread_flow;
     out.residual_void_ratio += (plane.weight / l) *
                                (log_derivative * required + d_sliding_d_friction * da_de) * spread_flow;
   }
   out.residual = strain - step.target;
   if (want_jacobian)
+  {
+    out.jacobian += spread_gram(sliding_gram);
     out.jacobian += friction_coupling * ((da_dp / 3.0) * voigt_identity).transpose();
+  }
   return true;
 }
 
@@ -310,7 +366,7 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
     const Plane &plane = planes_[k];
     const Vector3 &n = plane.normal;
     const auto flow_at = [&](double scale, const Vector6 &s, double &sliding, double a) {
-      const Vector3 f = scale * (plane.spread * s);
+      const Vector3 f = scale * traction(s, plane.dual);
       const double fn = f.dot(n);
       const Vector3 fs = f - fn * n;
       const double shear = fs.norm();
@@ -327,7 +383,7 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
     const double first = sliding_middle - start.sliding[k], second = evaluation.sliding[k] - sliding_middle;
     const Vector3 one_interval = evaluation.plastic_increment[k];
     const Vector3 two_intervals = 0.5 * (flow_start + flow_middle) * first + 0.5 * (flow_middle + flow_end) * second;
-    error += (plane.weight / l) * (4.0 / 3.0) * (plane.spread.transpose() * (one_interval - two_intervals));
+    error += (plane.weight / l) * (4.0 / 3.0) * symmetric_product(plane.dual, one_interval - two_intervals);
   }
   return error;
 }
@@ -340,14 +396,31 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     return false;
   Evaluation trial;
   constexpr int max_iterations = 30;
+  const double final_correction = std::sqrt(tolerance);  // its square is the tolerance
   for (iterations = 1; iterations <= max_iterations; ++iterations)
   {
     lu.compute(evaluation.jacobian);
     const Vector6 correction = -lu.solve(evaluation.residual);
     if (!correction.allFinite())
       return false;
-    if (correction.cwiseAbs().maxCoeff() <= tolerance * std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor))
+    const double size = correction.cwiseAbs().maxCoeff() / std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor);
+    if (size <= tolerance)
       return true;
+    if (size <= final_correction)
+    {
+      // Newton converges quadratically: after a correction this small the error is of its
+      // square, far below the tolerance. Apply it and refresh the state without a Jacobian; the
+      // one at the previous iterate serves the tangent (relative error of the correction's size).
+      if (evaluate(stress + correction, context, false, false, trial))
+      {
+        stress += correction;
+        evaluation.residual = trial.residual;
+        evaluation.interlocking = trial.interlocking;
+        evaluation.sliding = trial.sliding;
+        evaluation.plastic_increment = trial.plastic_increment;
+        return true;
+      }
+    }
     // Backtrack to stay inside the admissible set (every plane below its asymptote) and to make
     // the residual decrease.
     const double residual_norm = evaluation.residual.norm();

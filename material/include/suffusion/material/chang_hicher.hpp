@@ -99,7 +99,7 @@ private:
     Vector3 normal;
     Vector3 dual;                        ///< m = A⁻¹ n: f = c σ m and ε = (1/l) Σ w sym(m ⊗ δ)
     double weight;
-    Eigen::Matrix<double, 3, 6> spread;  ///< P(m): (σ m) = P σ_voigt and sym(m ⊗ δ) = Pᵀ δ
+    Vector6 spread_normal;               ///< sym(m ⊗ n) = P(m)ᵀ n, with P(m) σ = σ m
   };
 
   /// Scale of the static hypothesis c = 1 / ((N/V) l) at void ratio e, and d ln c / de.
@@ -127,7 +127,7 @@ private:
 
   ChangHicherParameters parameters_;
   std::vector<Plane> planes_;
-  double normal_stiffness_, tangential_stiffness_, plastic_stiffness_;
+  double normal_stiffness_, tangential_stiffness_, plastic_stiffness_, inverse_plastic_stiffness_;
   double tan_phi_mu_, tan_phi_0_;
   Matrix6 elastic_compliance_unit_;  ///< Σ w Pᵀ C_e P: the elastic compliance is (c/l) times it
 };
