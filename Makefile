@@ -40,7 +40,7 @@ test: build
 # The main job. Until the FE application exists: the material-point showcase (the seed card's
 # triaxials and the seven erosion paths, a table of verdicts and the figures).
 run: build
-	$(PYTHON) material/scripts/showcase.py --bin $(BUILD_DIR)/bin --out results/material
+	$(PYTHON) material/scripts/showcase.py --bin $(BUILD_DIR)/bin --out results/material --figures material/figures
 
 figures: run
 

@@ -3,7 +3,7 @@
 erosion paths, a table of verdicts, and the analogues of the seed's Figs. 7a and 8 as PNG.
 
 Run with the system python (/usr/bin/python3, which has Debian's matplotlib):
-    /usr/bin/python3 material/scripts/showcase.py --bin build/bin --out results/material
+    /usr/bin/python3 material/scripts/showcase.py --bin build/bin --out results/material --figures material/figures
 """
 import argparse
 import csv
@@ -43,9 +43,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--bin", default="build/bin")
     parser.add_argument("--card", default="material/cards/seed_table2.json")
-    parser.add_argument("--out", default="results/material")
+    parser.add_argument("--out", default="results/material", help="CSV and JSON of every run")
+    parser.add_argument("--figures", default="material/figures", help="the PNG figures")
     args = parser.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    os.makedirs(args.figures, exist_ok=True)
 
     print("Drained triaxials of the seed card")
     triaxials, peaks = {}, []
@@ -100,7 +102,7 @@ def main():
     top.legend()
     top.set_title("Chang-Hicher, seed card: drained triaxials")
     figure.tight_layout()
-    figure.savefig(os.path.join(args.out, "drained_triaxials.png"), dpi=120)
+    figure.savefig(os.path.join(args.figures, "drained_triaxials.png"), dpi=120)
 
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(6, 7), sharex=True)
     for eta, rows in erosions.items():
@@ -119,8 +121,8 @@ def main():
     top.legend(fontsize=8)
     top.set_title("Erosion at constant stress (analogue of seed Fig. 7a)")
     figure.tight_layout()
-    figure.savefig(os.path.join(args.out, "erosion_paths.png"), dpi=120)
-    print("\nFigures: %s/drained_triaxials.png, %s/erosion_paths.png" % (args.out, args.out))
+    figure.savefig(os.path.join(args.figures, "erosion_paths.png"), dpi=120)
+    print("\nFigures: %s/drained_triaxials.png, %s/erosion_paths.png" % (args.figures, args.figures))
     return 0
 
 
