@@ -6,8 +6,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <functional>
-#include <map>
 #include <set>
 #include <sstream>
 
@@ -32,17 +30,12 @@ public:
   void number(const std::string &key, double &value, double low, double high, bool required,
               bool open_low = false, bool open_high = false)
   {
-    used_.insert(key);
-    const auto it = card_.find(key);
-    if (it == card_.end())
-    {
-      if (required)
-        fail(key, "missing");
+    const json *entry = find(key, required);
+    if (!entry)
       return;
-    }
-    if (!it->is_number())
-      fail(key, "must be a number, got " + std::string(it->type_name()));
-    const double v = it->get<double>();
+    if (!entry->is_number())
+      fail(key, "must be a number, got " + std::string(entry->type_name()));
+    const double v = entry->get<double>();
     const bool below = open_low ? !(v > low) : !(v >= low);
     const bool above = open_high ? !(v < high) : !(v <= high);
     if (!std::isfinite(v) || below || above)
@@ -58,17 +51,24 @@ public:
 
   void text(const std::string &key, std::string &value, bool required)
   {
-    used_.insert(key);
-    const auto it = card_.find(key);
-    if (it == card_.end())
-    {
-      if (required)
-        fail(key, "missing");
+    const json *it = find(key, required);
+    if (!it)
       return;
-    }
     if (!it->is_string())
       fail(key, "must be a string, got " + std::string(it->type_name()));
     value = it->get<std::string>();
+  }
+
+  /// The entry of `key` (remembered as used), null when absent and optional.
+  const json *find(const std::string &key, bool required)
+  {
+    used_.insert(key);
+    const auto it = card_.find(key);
+    if (it != card_.end())
+      return &*it;
+    if (required)
+      fail(key, "missing");
+    return nullptr;
   }
 
   void reject_unknown() const

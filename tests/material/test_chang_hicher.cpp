@@ -29,6 +29,25 @@ ChangHicherState sheared_state(const ChangHicherLaw &law, double axial, int step
   }
   return state;
 }
+
+/// Central differences of the one-step integrator's end stress with respect to the strain.
+Matrix6 numerical_tangent(const ChangHicherLaw &law, const ChangHicherState &start,
+                          const Vector6 &increment, double fe, const IntegrationOptions &options)
+{
+  Matrix6 numerical;
+  const double h = 1e-9;
+  for (int j = 0; j < 6; ++j)
+  {
+    Vector6 plus = increment, minus = increment;
+    plus[j] += h;
+    minus[j] -= h;
+    ChangHicherState end_plus, end_minus;
+    EXPECT_EQ(law.integrate(start, plus, fe, end_plus, nullptr, options).status, IntegrationStatus::ok);
+    EXPECT_EQ(law.integrate(start, minus, fe, end_minus, nullptr, options).status, IntegrationStatus::ok);
+    numerical.col(j) = (end_plus.stress - end_minus.stress) / (2 * h);
+  }
+  return numerical;
+}
 }  // namespace
 
 TEST(ChangHicher, IsotropicBulkModulusIsNlSquaredKnOverNine)
@@ -94,18 +113,7 @@ TEST(ChangHicher, ConsistentTangentMatchesFiniteDifferencesInThePlasticRegime)
     options.tolerance = 1e-2;  // one step, no sub-steps: the tangent is then exactly consistent
     const IntegrationReport report = law.integrate(start, increment, 0.0, end, &tangent, options);
     ASSERT_EQ(report.status, IntegrationStatus::ok);
-    Matrix6 numerical;
-    const double h = 1e-9;
-    for (int j = 0; j < 6; ++j)
-    {
-      Vector6 plus = increment, minus = increment;
-      plus[j] += h;
-      minus[j] -= h;
-      ChangHicherState end_plus, end_minus;
-      ASSERT_EQ(law.integrate(start, plus, 0.0, end_plus, nullptr, options).status, IntegrationStatus::ok);
-      ASSERT_EQ(law.integrate(start, minus, 0.0, end_minus, nullptr, options).status, IntegrationStatus::ok);
-      numerical.col(j) = (end_plus.stress - end_minus.stress) / (2 * h);
-    }
+    const Matrix6 numerical = numerical_tangent(law, start, increment, 0.0, options);
     const double error = (tangent - numerical).norm() / numerical.norm();
     EXPECT_LT(error, 1e-5) << rule << "\nanalytical\n" << tangent << "\nnumerical\n" << numerical;
   }
@@ -125,18 +133,7 @@ TEST(ChangHicher, ConsistentTangentIncludesErosion)
   ChangHicherState end;
   Matrix6 tangent;
   ASSERT_EQ(law.integrate(start, increment, 0.002, end, &tangent, options).status, IntegrationStatus::ok);
-  Matrix6 numerical;
-  const double h = 1e-9;
-  for (int j = 0; j < 6; ++j)
-  {
-    Vector6 plus = increment, minus = increment;
-    plus[j] += h;
-    minus[j] -= h;
-    ChangHicherState a, b;
-    ASSERT_EQ(law.integrate(start, plus, 0.002, a, nullptr, options).status, IntegrationStatus::ok);
-    ASSERT_EQ(law.integrate(start, minus, 0.002, b, nullptr, options).status, IntegrationStatus::ok);
-    numerical.col(j) = (a.stress - b.stress) / (2 * h);
-  }
+  const Matrix6 numerical = numerical_tangent(law, start, increment, 0.002, options);
   EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-5);
 }
 
