@@ -25,8 +25,8 @@ Eigen::Matrix<double, 3, 6> spread_matrix(const Vector3 &m)
 
 const Vector6 voigt_identity = (Vector6() << 1, 1, 1, 0, 0, 0).finished();
 
-// The hot path spells out P's products: P has two non-zeros per column, and a dense 3×6 product
-// spent most of an update multiplying zeros.
+// P's products are spelled out: P has two non-zeros per column, and a dense 3×6 product spent
+// most of an update multiplying zeros.
 
 /// σ m for a Voigt stress: P(m) σ.
 inline Vector3 traction(const Vector6 &s, const Vector3 &m)
@@ -35,31 +35,73 @@ inline Vector3 traction(const Vector6 &s, const Vector3 &m)
           s[4] * m[0] + s[5] * m[1] + s[2] * m[2]};
 }
 
-/// sym(m ⊗ x) with engineering shears: P(m)ᵀ x.
-inline Vector6 symmetric_product(const Vector3 &m, const Vector3 &x)
+/// x where mask is 1 and 1 where it is 0: a denominator that stays finite off the mask. Masks are
+/// 0/1 arrays rather than select() because Eigen's select() does not vectorise.
+template <typename Values, typename Mask>
+auto one_outside(const Values &x, const Mask &mask)
 {
-  Vector6 v;
-  v << m[0] * x[0], m[1] * x[1], m[2] * x[2], m[0] * x[1] + m[1] * x[0], m[0] * x[2] + m[2] * x[0],
-    m[1] * x[2] + m[2] * x[1];
+  return (x * mask + (1 - mask)).eval();
+}
+
+/// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes).
+template <int Planes>
+Eigen::Array<double, Planes, 6> symmetric_products(const Eigen::Array<double, Planes, 3> &m,
+                                                   const Eigen::Array<double, Planes, 3> &x)
+{
+  Eigen::Array<double, Planes, 6> v;
+  v.col(0) = m.col(0) * x.col(0);
+  v.col(1) = m.col(1) * x.col(1);
+  v.col(2) = m.col(2) * x.col(2);
+  v.col(3) = m.col(0) * x.col(1) + m.col(1) * x.col(0);
+  v.col(4) = m.col(0) * x.col(2) + m.col(2) * x.col(0);
+  v.col(5) = m.col(1) * x.col(2) + m.col(2) * x.col(1);
   return v;
 }
 
-/// J += u ⊗ v, column by column (Eigen's generic outer-product and small-GEMM paths cost more).
-inline void add_outer(Matrix6 &jacobian, const Vector6 &u, const Vector6 &v)
+/// Entry (a, b) of Σ_k P(m_k)ᵀ M_k P(m_k) is a sum of one to four of the moments
+/// S(pq, 3i + j) = Σ_k m_p m_q (M_k)_ij, because Voigt column a of P(m) has one non-zero (normal
+/// entries) or two (shear entries), P_ia = m_p. The entries are bilinear in m, so 54 sums over the
+/// planes replace the three 36-entry rank-one updates per plane of the term-by-term assembly.
+struct MomentSum
 {
-  for (int j = 0; j < 6; ++j)
-    jacobian.col(j) += v[j] * u;
+  int count = 0;
+  int index[4] = {};  ///< into the column-major 6×9 moments
+};
+
+constexpr std::array<MomentSum, 36> make_moment_sums()
+{
+  // Column a of P(m): pairs (row i, component p of m) with P_ia = m_p.
+  constexpr int terms[6] = {1, 1, 1, 2, 2, 2};
+  constexpr int row[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  constexpr int component[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 0}, {2, 0}, {2, 1}};
+  constexpr int voigt_pair[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};  // Voigt index of (p, q)
+  std::array<MomentSum, 36> sums{};
+  for (int b = 0; b < 6; ++b)
+    for (int a = 0; a < 6; ++a)
+    {
+      MomentSum &sum = sums[6 * b + a];  // column-major, as Matrix6
+      for (int s = 0; s < terms[a]; ++s)
+        for (int u = 0; u < terms[b]; ++u)
+          sum.index[sum.count++] =
+            6 * (3 * row[a][s] + row[b][u]) + voigt_pair[component[a][s]][component[b][u]];
+    }
+  return sums;
 }
 
-/// Σ β P(m)ᵀ P(m) over planes, from M = Σ β m ⊗ m alone (the entries are quadratic in m).
-Matrix6 spread_gram(const Matrix3 &M)
+constexpr std::array<MomentSum, 36> moment_sums = make_moment_sums();
+
+/// J += Σ_k P(m_k)ᵀ M_k P(m_k) from the moments (see MomentSum).
+void add_spread_moments(Matrix6 &jacobian, const Eigen::Matrix<double, 6, 9> &moments)
 {
-  Matrix6 g = Matrix6::Zero();
-  g(0, 0) = M(0, 0), g(1, 1) = M(1, 1), g(2, 2) = M(2, 2);
-  g(0, 3) = M(0, 1), g(0, 4) = M(0, 2), g(1, 3) = M(0, 1), g(1, 5) = M(1, 2), g(2, 4) = M(0, 2), g(2, 5) = M(1, 2);
-  g(3, 3) = M(0, 0) + M(1, 1), g(4, 4) = M(0, 0) + M(2, 2), g(5, 5) = M(1, 1) + M(2, 2);
-  g(3, 4) = M(1, 2), g(3, 5) = M(0, 2), g(4, 5) = M(0, 1);
-  return g.selfadjointView<Eigen::Upper>();
+  // Unrolled, the table folds into plain loads: the generic loop cost as much as a product.
+#pragma GCC unroll 36
+  for (int e = 0; e < 36; ++e)
+  {
+    double sum = moments.data()[moment_sums[e].index[0]];
+    for (int t = 1; t < moment_sums[e].count; ++t)
+      sum += moments.data()[moment_sums[e].index[t]];
+    jacobian.data()[e] += sum;
+  }
 }
 }  // namespace
 
@@ -75,9 +117,10 @@ struct ChangHicherLaw::StepContext
   /// trapezoidal rule) for a plane sheared at the start; 1 and ½ for one pressed but unsheared
   /// (r = 0 there, no direction yet); 1 and 1 for one that carried no force at all (0/0: from
   /// zero stress the exact path is radial and r is constant along it).
-  std::array<double, max_planes> direction_weight, ratio_weight;
-  std::array<double, max_planes> ratio_start;
-  std::array<Vector3, max_planes> direction_start;
+  PlaneArray direction_weight, ratio_weight;
+  /// The start's share of the flow direction: (1 − α_t) t_n + (tanΦ_0 − (1 − α_r) r_n) n.
+  PlaneVectors flow_start;
+  PlaneArray sliding_start;  ///< Δ^p_n, zero on padding planes
 };
 
 struct ChangHicherLaw::Evaluation
@@ -86,9 +129,12 @@ struct ChangHicherLaw::Evaluation
   Vector6 residual;                   ///< ε(σ) − ε_n − Δε
   Matrix6 jacobian;                   ///< ∂residual/∂σ: the algorithmic compliance
   Vector6 residual_void_ratio;        ///< ∂residual/∂e at fixed σ, for the tangent
-  std::array<double, max_planes> sliding;            ///< Δ^p at the trial stress
-  std::array<Vector3, max_planes> plastic_increment; ///< dΔ g per plane
+  PlaneArray sliding;                 ///< Δ^p at the trial stress
+  PlaneVectors plastic_increment;     ///< dΔ g per plane
+  PlaneVectors direction;             ///< t = f_s/T at the trial stress (0 where unsheared)
+  PlaneArray ratio;                   ///< r = T/f_n at the trial stress (0 where unsheared)
 };
+
 
 ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parameters_(parameters)
 {
@@ -119,7 +165,6 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
     plane.normal = rule.normals[a];
     plane.dual = fabric_inverse * plane.normal;
     plane.weight = rule.weights[a];
-    plane.spread_normal = symmetric_product(plane.dual, plane.normal);
     const Eigen::Matrix<double, 3, 6> spread = spread_matrix(plane.dual);
     const Matrix3 contact_compliance =
       Matrix3::Identity() / tangential_stiffness_ +
@@ -128,6 +173,32 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
       plane.weight * spread.transpose() * contact_compliance * spread;
     planes_.push_back(plane);
   }
+
+  columns_.normal.setZero();
+  columns_.dual.setZero();
+  columns_.weight.setZero();
+  for (int k = 0; k < n_planes(); ++k)
+  {
+    columns_.normal.row(k) = planes_[k].normal.transpose().array();
+    columns_.dual.row(k) = planes_[k].dual.transpose().array();
+    columns_.weight[k] = planes_[k].weight;
+  }
+  columns_.dual_products = symmetric_products(columns_.dual, columns_.dual);
+  columns_.dual_products.rightCols<3>() *= 0.5;  // m_p m_q, not the symmetric sum 2 m_p m_q
+}
+
+void ChangHicherLaw::local_forces(double scale, const Vector6 &s, LocalForces &forces) const
+{
+  const PlaneVectors &m = columns_.dual, &n = columns_.normal;
+  const PlaneArray fx = scale * (s[0] * m.col(0) + s[3] * m.col(1) + s[4] * m.col(2));
+  const PlaneArray fy = scale * (s[3] * m.col(0) + s[1] * m.col(1) + s[5] * m.col(2));
+  const PlaneArray fz = scale * (s[4] * m.col(0) + s[5] * m.col(1) + s[2] * m.col(2));
+  forces.normal = fx * n.col(0) + fy * n.col(1) + fz * n.col(2);
+  forces.shear_force.col(0) = fx - forces.normal * n.col(0);
+  forces.shear_force.col(1) = fy - forces.normal * n.col(1);
+  forces.shear_force.col(2) = fz - forces.normal * n.col(2);
+  forces.shear = (forces.shear_force.col(0).square() + forces.shear_force.col(1).square() +
+                  forces.shear_force.col(2).square()).sqrt();
 }
 
 ChangHicherState ChangHicherLaw::initial_state(const Vector6 &stress, double void_ratio) const
@@ -223,126 +294,135 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
   step.scale = force_scale(void_ratio_end);
   step.scale_start = force_scale(start.void_ratio);
   step.target = (step.scale_start / l) * (elastic_compliance_unit_ * start.stress) + strain_increment;
+  LocalForces forces;
+  local_forces(step.scale_start, start.stress, forces);
+  // Round-off leaves a shear of ~1e-16 |f| on planes that carry none; its direction is noise,
+  // and averaging it into the flow direction would break the symmetry of the response. The
+  // normals are unit vectors, so |f|² = f_n² + T².
+  const PlaneArray force_size = (forces.normal.square() + forces.shear.square()).sqrt();
+  const PlaneArray sheared = (forces.shear > 1e-12 * force_size && forces.normal > 0).cast<double>();
+  const PlaneArray loaded = (forces.normal > 1e-12 * step.scale_start * parameters_.p_floor).cast<double>();
+  step.direction_weight = 1 - 0.5 * sheared;
+  step.ratio_weight = 1 - 0.5 * loaded;
+  const PlaneArray ratio_start = sheared * forces.shear / one_outside(forces.normal, sheared);
+  const PlaneArray start_direction_share = 0.5 * sheared / one_outside(forces.shear, sheared);  // (1 − α_t) / T
+  for (int i = 0; i < 3; ++i)
+    step.flow_start.col(i) = start_direction_share * forces.shear_force.col(i) +
+                             (tan_phi_0_ - (1 - step.ratio_weight) * ratio_start) * columns_.normal.col(i);
+  step.sliding_start.setZero();
   for (int k = 0; k < n_planes(); ++k)
-  {
-    const Plane &plane = planes_[k];
-    const Vector3 f = step.scale_start * traction(start.stress, plane.dual);
-    const double fn = f.dot(plane.normal);
-    const Vector3 fs = f - fn * plane.normal;
-    // Round-off leaves a shear of ~1e-16 |f| on planes that carry none; its direction is noise,
-    // and averaging it into the flow direction would break the symmetry of the response.
-    const double shear = fs.norm();
-    const bool sheared = shear > 1e-12 * f.norm() && fn > 0;
-    const bool loaded = fn > 1e-12 * step.scale_start * parameters_.p_floor;
-    step.direction_weight[k] = sheared ? 0.5 : 1.0;
-    step.ratio_weight[k] = loaded ? 0.5 : 1.0;
-    step.ratio_start[k] = sheared ? shear / fn : 0.0;
-    step.direction_start[k] = sheared ? Vector3(fs / shear) : Vector3::Zero();
-  }
+    step.sliding_start[k] = start.sliding[k];
 }
 
 bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
                               bool want_jacobian, Evaluation &out) const
 {
-  const ChangHicherState &start = *step.start;
   const double l = parameters_.branch_length;
   const double c = step.scale;
   double a, da_dp, da_de;
   interlocking(step.void_ratio, mean_stress(stress), a, da_dp, da_de);
-  const double log_derivative = force_scale_log_derivative(step.void_ratio);
+  out.interlocking = a;
+  const PlaneVectors &n = columns_.normal, &m = columns_.dual;
+
+  // All planes at once: the branches of the per-plane law (unsheared, elastic, loading) become
+  // 0/1 factors, and a masked-out plane gets finite stand-ins so that no NaN reaches a sum.
+  LocalForces forces;
+  local_forces(c, stress, forces);
+  const PlaneArray &fn = forces.normal, &shear = forces.shear;
+  // No tension, and a plane can carry shear only while it is pressed: a plane with f_n ≤ 0 and
+  // any shear, or f_n < 0, is outside the admissible set (its neighbours must carry its share).
+  const auto sheared = shear > 0;  // r = 0 otherwise: the hyperbola asks for no sliding
+  if ((fn < 0 || (sheared && !(fn > 0))).any())
+    return false;
+  const PlaneArray sheared_mask = sheared.cast<double>();
+  // Reciprocals once: divisions were a large share of an update. Unsheared planes divide by 1.
+  const PlaneArray inverse_normal = 1.0 / one_outside(fn, sheared_mask);
+  const PlaneArray inverse_shear = 1.0 / one_outside(shear, sheared_mask);
+  PlaneArray &r = out.ratio;
+  r = shear * inverse_normal;  // 0 on unsheared planes, below a elsewhere
+  if (!(r.maxCoeff() < a))
+    return false;  // beyond the asymptote: the plane slides freely, no equilibrium
+  const PlaneArray inverse_gap = 1.0 / (a - r);
+  const PlaneArray required = shear * a * inverse_plastic_stiffness_ * inverse_gap;  // inverse of Eq. 10
+  const PlaneArray increment = required - step.sliding_start;
+  const PlaneArray d_sliding = increment.max(0.0);   // > 0 on the loading planes
+  out.sliding = required.max(step.sliding_start);  // the plane slides on only while loading
+
+  // Eq. 11 integrated by the trapezoidal rule over the step: the mean of the start and end
+  // flow directions (second order; the hyperbola itself is exact, so only this has an error).
+  PlaneVectors &direction = out.direction, flow;
+  for (int i = 0; i < 3; ++i)
+  {
+    direction.col(i) = forces.shear_force.col(i) * inverse_shear;
+    flow.col(i) =
+      step.direction_weight * direction.col(i) - step.ratio_weight * r * n.col(i) + step.flow_start.col(i);
+    out.plastic_increment.col(i) = d_sliding * flow.col(i);
+  }
+  const Eigen::Array<double, padded_planes, 6> spread_flow = symmetric_products(m, flow);
 
   // Elastic part: linear contacts make it one precomputed matrix for all planes.
-  Vector6 strain = (c / l) * (elastic_compliance_unit_ * stress);
-  if (want_jacobian)
+  const Vector6 elastic_strain = (c / l) * (elastic_compliance_unit_ * stress);
+  const PlaneArray weight_over_length = columns_.weight / l;
+  // Σ (w/l) x_k sym(m ⊗ g) for three plane weights x: the sliding increment (the plastic strain),
+  // ∂Δ/∂a (how tan Φ_p(p') couples in) and ∂Δ/∂e (for the tangent).
+  Eigen::Array<double, padded_planes, 3> flow_weights;
+  flow_weights.col(0) = weight_over_length * d_sliding;
+  if (!want_jacobian)
   {
-    out.jacobian = (c / l) * elastic_compliance_unit_;
-    out.residual_void_ratio = log_derivative * strain;
+    out.residual =
+      elastic_strain + spread_flow.matrix().transpose() * flow_weights.col(0).matrix() - step.target;
+    return true;
   }
-  Vector6 friction_coupling = Vector6::Zero();  // Σ (w/l) ∂Δ/∂a Pᵀ g: how tan Φ_p(p') couples in
-  out.interlocking = a;
 
-  Matrix3 sliding_gram = Matrix3::Zero();  // Σ β m ⊗ m of the planes' (I − n⊗n) terms
+  // On the first iteration a plane that sits on its hardening curve is taken as loading, so
+  // that the first Newton step is a tangent predictor instead of an elastic overshoot.
+  PlaneArray active = (increment > 0).cast<double>();
+  if (first_iteration)
+    active = (increment > 0 || (sheared && step.sliding_start > 0 && increment > -1e-10 * step.sliding_start))
+               .cast<double>();
 
-  for (int k = 0; k < n_planes(); ++k)
+  // dδ/df = g ⊗ ∂Δ/∂f + dΔ ∂g/∂f, with ∂g/∂f = α_t (I − n⊗n − t⊗t)/T − α_r n ⊗ ∂r/∂f; per plane
+  // the 3×3 matrix M = (w c/l) dδ/df, which maps to Pᵀ M P in Voigt space.
+  const PlaneArray hyperbola_slope = inverse_plastic_stiffness_ * inverse_gap;  // 1/(k_p (a − r))
+  const PlaneArray slope_ratio = a * a * fn * hyperbola_slope * inverse_gap;
+  const PlaneArray slope_normal = r * a * hyperbola_slope;
+  const PlaneArray d_sliding_d_friction = -shear * r * hyperbola_slope * inverse_gap;
+  PlaneVectors ratio_gradient, d_sliding_d_force;  // ∂r/∂f and ∂Δ/∂f
+  for (int j = 0; j < 3; ++j)
   {
-    const Plane &plane = planes_[k];
-    const Vector3 &n = plane.normal;
-    const Vector3 &m = plane.dual;
-    const Vector3 f = c * traction(stress, m);
-    const double fn = f.dot(n);
-    const Vector3 fs = f - fn * n;
-    const double shear = fs.norm();
-    const double sliding_start = start.sliding[k];
-    out.sliding[k] = sliding_start;
-    out.plastic_increment[k].setZero();
-
-    // No tension, and a plane can carry shear only while it is pressed: a plane with f_n ≤ 0 and
-    // any shear, or f_n < 0, is outside the admissible set (its neighbours must carry its share).
-    if (fn < 0 || (shear > 0 && !(fn > 0)))
-      return false;
-    if (shear == 0)
-      continue;  // r = 0: the hyperbola asks for no sliding
-    // Reciprocals once: divisions were a large share of an update.
-    const double inverse_normal = 1.0 / fn;
-    const double r = shear * inverse_normal;
-    if (!(r < a))
-      return false;  // beyond the asymptote: the plane slides freely, no equilibrium
-    const double inverse_gap = 1.0 / (a - r);
-    const double required = shear * a * inverse_plastic_stiffness_ * inverse_gap;  // inverse of Eq. 10
-    const double increment = required - sliding_start;
-    // On the first iteration a plane that sits on its hardening curve is taken as loading, so
-    // that the first Newton step is a tangent predictor instead of an elastic overshoot.
-    const bool loading = increment > 0;
-    const bool on_curve = first_iteration && sliding_start > 0 && increment > -1e-10 * sliding_start;
-    if (!loading && !on_curve)
-      continue;
-
-    // Eq. 11 integrated by the trapezoidal rule over the step: the mean of the start and end
-    // flow directions (second order; the hyperbola itself is exact, so only this has an error).
-    const double inverse_shear = 1.0 / shear;
-    const Vector3 t = fs * inverse_shear;
-    const double alpha_t = step.direction_weight[k], alpha_r = step.ratio_weight[k];
-    const Vector3 flow = alpha_t * t + (1 - alpha_t) * step.direction_start[k] +
-                         (tan_phi_0_ - alpha_r * r - (1 - alpha_r) * step.ratio_start[k]) * n;
-    const double d_sliding = std::max(increment, 0.0);
-    const Vector6 spread_flow = symmetric_product(m, flow);
-    if (loading)
-    {
-      out.sliding[k] = required;
-      out.plastic_increment[k] = d_sliding * flow;
-      strain += (plane.weight / l) * d_sliding * spread_flow;
-    }
-    if (!want_jacobian)
-      continue;
-
-    // dδ/df = g ⊗ ∂Δ/∂f + dΔ ∂g/∂f, with ∂g/∂f = α_t (I − n⊗n − t⊗t)/T − α_r n ⊗ ∂r/∂f; each
-    // outer product u ⊗ v maps to Pᵀu ⊗ Pᵀv in Voigt space.
-    const double hyperbola_slope = inverse_plastic_stiffness_ * inverse_gap;  // 1/(k_p (a − r))
-    const Vector3 ratio_gradient = (t - r * n) * inverse_normal;              // ∂r/∂f
-    const Vector3 d_sliding_d_force =
-      (a * a * fn * hyperbola_slope * inverse_gap) * ratio_gradient + (r * a * hyperbola_slope) * n;
-    const double d_sliding_d_friction = -shear * r * hyperbola_slope * inverse_gap;
-    const double scale = plane.weight * c / l;
-    add_outer(out.jacobian, scale * spread_flow, symmetric_product(m, d_sliding_d_force));
-    if (d_sliding > 0)
-    {
-      const double beta = scale * d_sliding * alpha_t * inverse_shear;
-      sliding_gram.noalias() += beta * m * m.transpose();
-      const Vector6 spread_t = symmetric_product(m, t);
-      add_outer(out.jacobian, -beta * spread_t, spread_t);
-      add_outer(out.jacobian, -plane.spread_normal,
-                beta * plane.spread_normal + (scale * d_sliding * alpha_r) * symmetric_product(m, ratio_gradient));
-    }
-    friction_coupling += (plane.weight / l) * d_sliding_d_friction * spread_flow;
-    out.residual_void_ratio += (plane.weight / l) *
-                               (log_derivative * required + d_sliding_d_friction * da_de) * spread_flow;
+    ratio_gradient.col(j) = (direction.col(j) - r * n.col(j)) * inverse_normal;
+    d_sliding_d_force.col(j) = slope_ratio * ratio_gradient.col(j) + slope_normal * n.col(j);
   }
-  out.residual = strain - step.target;
-  if (want_jacobian)
+  const PlaneArray scale = columns_.weight * (c / l);
+  const PlaneArray beta = scale * d_sliding * step.direction_weight * inverse_shear;
+  const PlaneArray gamma = scale * d_sliding * step.ratio_weight;
+  // M = (w c/l) g ⊗ ∂Δ/∂f − β t ⊗ t − n ⊗ (β n + γ ∂r/∂f) + β I: three rank-one terms.
+  PlaneVectors scaled_flow, scaled_direction, normal_partner;
+  for (int i = 0; i < 3; ++i)
   {
-    out.jacobian += spread_gram(sliding_gram);
-    out.jacobian += friction_coupling * ((da_dp / 3.0) * voigt_identity).transpose();
+    scaled_flow.col(i) = active * scale * flow.col(i);
+    scaled_direction.col(i) = beta * direction.col(i);
+    normal_partner.col(i) = beta * n.col(i) + gamma * ratio_gradient.col(i);
   }
+  Eigen::Array<double, padded_planes, 9> local_compliance;  // M_ij in column 3i + j
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      local_compliance.col(3 * i + j) = scaled_flow.col(i) * d_sliding_d_force.col(j) -
+                                        scaled_direction.col(i) * direction.col(j) - n.col(i) * normal_partner.col(j);
+  for (int i = 0; i < 3; ++i)
+    local_compliance.col(4 * i) += beta;
+  out.jacobian = (c / l) * elastic_compliance_unit_;
+  add_spread_moments(out.jacobian,
+                     columns_.dual_products.matrix().transpose().lazyProduct(local_compliance.matrix()));
+
+  const double log_derivative = force_scale_log_derivative(step.void_ratio);
+  flow_weights.col(1) = active * weight_over_length * d_sliding_d_friction;
+  flow_weights.col(2) = active * weight_over_length * (log_derivative * required + d_sliding_d_friction * da_de);
+  const Eigen::Matrix<double, 6, 3> flow_sums =
+    spread_flow.matrix().transpose().lazyProduct(flow_weights.matrix());
+  out.residual = elastic_strain + flow_sums.col(0) - step.target;
+  out.residual_void_ratio = log_derivative * elastic_strain + flow_sums.col(2);
+  out.jacobian += flow_sums.col(1) * ((da_dp / 3.0) * voigt_identity).transpose();
   return true;
 }
 
@@ -357,35 +437,44 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
   const Vector6 middle = 0.5 * (start.stress + stress);
   const double c_middle = 0.5 * (step.scale_start + step.scale);
   const double a_middle = interlocking_friction(0.5 * (start.void_ratio + step.void_ratio), mean_stress(middle));
-  Vector6 error = Vector6::Zero();
-  for (int k = 0; k < n_planes(); ++k)
+  const PlaneVectors &n = columns_.normal;
+  // The flow direction g = t + (tanΦ_0 − r) n at the end (from the evaluation) and the middle.
+  LocalForces middle_forces;
+  local_forces(c_middle, middle, middle_forces);
+  const PlaneArray pressed = (middle_forces.normal > 0).cast<double>(), sheared = (middle_forces.shear > 0).cast<double>();
+  const PlaneArray ratio_middle = pressed * middle_forces.shear / one_outside(middle_forces.normal, pressed);
+  const PlaneArray inverse_shear_middle = sheared / one_outside(middle_forces.shear, sheared);
+  PlaneVectors flow_end, flow_middle;
+  for (int i = 0; i < 3; ++i)
   {
-    const double d_sliding = evaluation.sliding[k] - start.sliding[k];
-    if (!(d_sliding > 0))
-      continue;
-    const Plane &plane = planes_[k];
-    const Vector3 &n = plane.normal;
-    const auto flow_at = [&](double scale, const Vector6 &s, double &sliding, double a) {
-      const Vector3 f = scale * traction(s, plane.dual);
-      const double fn = f.dot(n);
-      const Vector3 fs = f - fn * n;
-      const double shear = fs.norm();
-      const double r = fn > 0 ? shear / fn : 0.0;
-      sliding = r < a ? shear * a / (plastic_stiffness_ * (a - r)) : HUGE_VAL;
-      return shear > 0 ? Vector3(fs / shear + (tan_phi_0_ - r) * n) : Vector3(tan_phi_0_ * n);
-    };
-    double sliding_middle, unused;
-    const Vector3 flow_end = flow_at(step.scale, stress, unused, evaluation.interlocking);
-    const Vector3 flow_middle = flow_at(c_middle, middle, sliding_middle, a_middle);
-    // The start direction as the step's rule sees it (see StepContext).
-    const Vector3 flow_start = 2 * evaluation.plastic_increment[k] / d_sliding - flow_end;
-    sliding_middle = std::clamp(sliding_middle, start.sliding[k], evaluation.sliding[k]);
-    const double first = sliding_middle - start.sliding[k], second = evaluation.sliding[k] - sliding_middle;
-    const Vector3 one_interval = evaluation.plastic_increment[k];
-    const Vector3 two_intervals = 0.5 * (flow_start + flow_middle) * first + 0.5 * (flow_middle + flow_end) * second;
-    error += (plane.weight / l) * (4.0 / 3.0) * symmetric_product(plane.dual, one_interval - two_intervals);
+    flow_end.col(i) = evaluation.direction.col(i) + (tan_phi_0_ - evaluation.ratio) * n.col(i);
+    flow_middle.col(i) = middle_forces.shear_force.col(i) * inverse_shear_middle + (tan_phi_0_ - ratio_middle) * n.col(i);
   }
-  return error;
+
+  // Only the planes that slid in the step have a flow error. The sliding at the middle is held
+  // within the step's; a middle beyond the asymptote takes the end's.
+  const PlaneArray d_sliding = evaluation.sliding - step.sliding_start;
+  const PlaneArray slid = (d_sliding > 0).cast<double>();
+  const PlaneArray below_asymptote = (ratio_middle < a_middle).cast<double>();
+  const PlaneArray sliding_middle =
+    below_asymptote * (middle_forces.shear * a_middle /
+                       (plastic_stiffness_ * one_outside(a_middle - ratio_middle, below_asymptote)))
+                        .max(step.sliding_start)
+                        .min(evaluation.sliding) +
+    (1 - below_asymptote) * evaluation.sliding;
+  const PlaneArray first = sliding_middle - step.sliding_start, second = evaluation.sliding - sliding_middle;
+  const PlaneArray inverse_d_sliding = 1.0 / one_outside(d_sliding, slid);
+  PlaneVectors one_minus_two_intervals;
+  for (int i = 0; i < 3; ++i)
+  {
+    // The start direction as the step's rule sees it (see StepContext).
+    const PlaneArray flow_start = 2 * evaluation.plastic_increment.col(i) * inverse_d_sliding - flow_end.col(i);
+    one_minus_two_intervals.col(i) =
+      evaluation.plastic_increment.col(i) -
+      (0.5 * (flow_start + flow_middle.col(i)) * first + 0.5 * (flow_middle.col(i) + flow_end.col(i)) * second);
+  }
+  const PlaneArray error_weight = slid * columns_.weight * ((4.0 / 3.0) / l);
+  return symmetric_products(columns_.dual, one_minus_two_intervals).matrix().transpose() * error_weight.matrix();
 }
 
 bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, Vector6 &stress,
@@ -394,42 +483,49 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
 {
   if (!evaluate(stress, context, true, true, evaluation))
     return false;
-  Evaluation trial;
+  // The iterate and the trial alternate between two buffers (an Evaluation is a few kB); the
+  // caller's gets the converged one.
+  Evaluation other;
+  Evaluation *current = &evaluation, *trial = &other;
+  const auto converged = [&] {
+    if (current != &evaluation)
+      evaluation = *current;
+    return true;
+  };
   constexpr int max_iterations = 30;
   const double final_correction = std::sqrt(tolerance);  // its square is the tolerance
   for (iterations = 1; iterations <= max_iterations; ++iterations)
   {
-    lu.compute(evaluation.jacobian);
-    const Vector6 correction = -lu.solve(evaluation.residual);
+    lu.compute(current->jacobian);
+    const Vector6 correction = -lu.solve(current->residual);
     if (!correction.allFinite())
       return false;
     const double size = correction.cwiseAbs().maxCoeff() / std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor);
     if (size <= tolerance)
-      return true;
+      return converged();
     if (size <= final_correction)
     {
       // Newton converges quadratically: after a correction this small the error is of its
       // square, far below the tolerance. Apply it and refresh the state without a Jacobian; the
       // one at the previous iterate serves the tangent (relative error of the correction's size).
-      if (evaluate(stress + correction, context, false, false, trial))
+      if (evaluate(stress + correction, context, false, false, *trial))
       {
         stress += correction;
-        evaluation.residual = trial.residual;
-        evaluation.interlocking = trial.interlocking;
-        evaluation.sliding = trial.sliding;
-        evaluation.plastic_increment = trial.plastic_increment;
-        return true;
+        trial->jacobian = current->jacobian;
+        trial->residual_void_ratio = current->residual_void_ratio;
+        current = trial;
+        return converged();
       }
     }
     // Backtrack to stay inside the admissible set (every plane below its asymptote) and to make
     // the residual decrease.
-    const double residual_norm = evaluation.residual.norm();
+    const double residual_norm = current->residual.norm();
     double step = 1.0;
     bool accepted = false;
     for (int halving = 0; halving < 30; ++halving)
     {
-      if (evaluate(stress + step * correction, context, false, true, trial) &&
-          (trial.residual.norm() < (1 - 1e-4 * step) * residual_norm || halving >= 6))
+      if (evaluate(stress + step * correction, context, false, true, *trial) &&
+          (trial->residual.norm() < (1 - 1e-4 * step) * residual_norm || halving >= 6))
       {
         accepted = true;
         break;
@@ -439,7 +535,7 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     if (!accepted)
       return false;
     stress += step * correction;
-    std::swap(evaluation, trial);
+    std::swap(current, trial);
   }
   return false;
 }
@@ -533,7 +629,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   for (int k = 0; k < n; ++k)
   {
     end.sliding[k] = evaluation.sliding[k];
-    end.plastic_displacement[k] = start.plastic_displacement[k] + evaluation.plastic_increment[k];
+    end.plastic_displacement[k] = start.plastic_displacement[k] + evaluation.plastic_increment.row(k).transpose().matrix();
   }
   if (tangent && options.want_tangent)
     *tangent = lu.solve(Matrix6::Identity() +
@@ -564,7 +660,8 @@ IntegrationReport ChangHicherLaw::integrate_forward_euler(const ChangHicherState
       report.status = IntegrationStatus::failed;
       return report;
     }
-    const Eigen::PartialPivLU<Matrix6> lu(evaluation.jacobian);
+    Eigen::PartialPivLU<Matrix6> lu;
+    lu.compute(evaluation.jacobian);
     const Vector6 stress = current.stress +
                            lu.solve(Matrix6::Identity() + (1 + current.void_ratio) * evaluation.residual_void_ratio *
                                                             voigt_identity.transpose()) * increment;
@@ -582,7 +679,7 @@ IntegrationReport ChangHicherLaw::integrate_forward_euler(const ChangHicherState
     for (int p = 0; p < n_planes(); ++p)
     {
       current.sliding[p] = evaluation.sliding[p];
-      current.plastic_displacement[p] += evaluation.plastic_increment[p];
+      current.plastic_displacement[p] += evaluation.plastic_increment.row(p).transpose().matrix();
     }
   }
   report.substeps = substeps;

@@ -99,8 +99,27 @@ private:
     Vector3 normal;
     Vector3 dual;                        ///< m = A⁻¹ n: f = c σ m and ε = (1/l) Σ w sym(m ⊗ δ)
     double weight;
-    Vector6 spread_normal;               ///< sym(m ⊗ n) = P(m)ᵀ n, with P(m) σ = σ m
   };
+
+  /// The planes padded to a whole number of SSE2 packets (2 doubles; padding planes have zero
+  /// normal, dual and weight, so they carry no force and never slide).
+  static constexpr int padded_planes = (max_planes + 1) / 2 * 2;
+  using PlaneArray = Eigen::Array<double, padded_planes, 1>;
+  using PlaneVectors = Eigen::Array<double, padded_planes, 3>;  ///< column i: component i per plane
+  /// The same planes by column, so that the hot path works on all planes at once.
+  struct PlaneColumns
+  {
+    PlaneVectors normal, dual;
+    PlaneArray weight;
+    Eigen::Array<double, padded_planes, 6> dual_products;  ///< m_p m_q in Voigt order of (p, q)
+  };
+  /// Normal force, shear force and its magnitude on every plane at one stress.
+  struct LocalForces
+  {
+    PlaneArray normal, shear;
+    PlaneVectors shear_force;
+  };
+  void local_forces(double scale, const Vector6 &stress, LocalForces &forces) const;
 
   /// Scale of the static hypothesis c = 1 / ((N/V) l) at void ratio e, and d ln c / de.
   double force_scale(double void_ratio) const;
@@ -127,6 +146,7 @@ private:
 
   ChangHicherParameters parameters_;
   std::vector<Plane> planes_;
+  PlaneColumns columns_;  ///< planes_ again, by column (padded)
   double normal_stiffness_, tangential_stiffness_, plastic_stiffness_, inverse_plastic_stiffness_;
   double tan_phi_mu_, tan_phi_0_;
   Matrix6 elastic_compliance_unit_;  ///< Σ w Pᵀ C_e P: the elastic compliance is (c/l) times it
