@@ -704,8 +704,11 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
     fraction = std::min(fraction, 1 - done);
     const double fe = start.eroded_fraction +
                       (eroded_fraction_end - start.eroded_fraction) * (done + fraction == 1 ? 1 : done + fraction);
-    const IntegrationReport step =
-      integrate(current, fraction * strain_increment, fe, next, tangent, options);
+    // Error per unit step: each sub-step may err by its share of the tolerance, so that the
+    // errors of many sub-steps add up to the tolerance, not to a multiple of it.
+    IntegrationOptions share = options;
+    share.tolerance = tolerance * fraction;
+    const IntegrationReport step = integrate(current, fraction * strain_increment, fe, next, tangent, share);
     total.newton_iterations += step.newton_iterations;
     if (step.status == IntegrationStatus::ok)
     {
@@ -714,7 +717,8 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
       ++total.substeps;
       total.error_estimate = step.error_estimate;
       total.tension_cutoff = total.tension_cutoff || step.tension_cutoff;
-      const double grow = step.error_estimate > 0 ? 0.9 * std::cbrt(tolerance / step.error_estimate) : 2.0;
+      // Local error ∝ h³ against an allowance ∝ h: the step scales with the square root.
+      const double grow = step.error_estimate > 0 ? 0.9 * std::sqrt(share.tolerance / step.error_estimate) : 2.0;
       fraction *= std::clamp(grow, 0.2, 2.0);
       continue;
     }

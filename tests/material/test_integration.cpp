@@ -202,7 +202,7 @@ TEST(HardCases, TwoThousandRandomStrainPathsWithoutNaNOrSilentFailure)
       increment *= std::pow(10.0, -6 + 3 * uniform(random)) / increment.norm();
       const double fe = std::min(state.eroded_fraction + 0.002 * uniform(random), 0.1);
       IntegrationOptions options;
-      options.max_substeps = 200;
+      options.max_substeps = 20000;
       const IntegrationReport report = law.integrate_substepped(state, increment, fe, next, nullptr, options);
       if (report.status != IntegrationStatus::ok)
       {
