@@ -6,7 +6,8 @@ add_executable(test_material
   test_driver.cpp
   test_card.cpp
 )
-target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+find_package(Threads REQUIRED)
+target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_material PRIVATE
   SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SUFFUSION_BINARY_DIR="${CMAKE_BINARY_DIR}")

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <thread>
 
 using namespace suffusion::material;
 
@@ -221,4 +222,35 @@ TEST(HardCases, TwoThousandRandomStrainPathsWithoutNaNOrSilentFailure)
   EXPECT_GT(accepted, 15000);  // the paths are mostly feasible: the test exercises the integrator
   RecordProperty("refused", refused);
   RecordProperty("opened", opened);
+}
+
+TEST(Integration, ManyPointsOnManyThreadsGiveTheSerialResults)
+{
+  // One const law shared by threads, one state per point: the FE use. Results must not depend on
+  // which thread integrates which point.
+  const ChangHicherLaw law(seed);
+  constexpr int points = 64;
+  auto run_point = [&](int point) {
+    ChangHicherState state = law.initial_state(isotropic(50e3 + 2e3 * point), seed.e0), next;
+    const Vector6 increment = (Vector6() << 2e-4, -4e-5, -6e-5, 1e-5 * (point % 5), 0, 0).finished();
+    for (int step = 0; step < 20; ++step)
+    {
+      EXPECT_EQ(law.integrate_substepped(state, increment, 0.0005 * step, next, nullptr).status, IntegrationStatus::ok);
+      state = next;
+    }
+    return state.stress;
+  };
+  std::vector<Vector6> serial(points), threaded(points);
+  for (int p = 0; p < points; ++p)
+    serial[p] = run_point(p);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int p = t; p < points; p += 4)
+        threaded[p] = run_point(p);
+    });
+  for (std::thread &thread : threads)
+    thread.join();
+  for (int p = 0; p < points; ++p)
+    EXPECT_EQ(serial[p], threaded[p]) << "point " << p;
 }
