@@ -1,0 +1,17 @@
+#pragma once
+// Umbrella header of the compact DEM library.
+#include "suffusion/dem/checkpoint.hpp"
+#include "suffusion/dem/compaction.hpp"
+#include "suffusion/dem/contact_law.hpp"
+#include "suffusion/dem/extraction.hpp"
+#include "suffusion/dem/generation.hpp"
+#include "suffusion/dem/grading.hpp"
+#include "suffusion/dem/integrator.hpp"
+#include "suffusion/dem/measures.hpp"
+#include "suffusion/dem/neighbour_list.hpp"
+#include "suffusion/dem/particles.hpp"
+#include "suffusion/dem/protocol.hpp"
+#include "suffusion/dem/scene.hpp"
+#include "suffusion/dem/triaxial.hpp"
+#include "suffusion/dem/vtk_writer.hpp"
+#include "suffusion/dem/walls.hpp"

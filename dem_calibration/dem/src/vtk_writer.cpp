@@ -1,0 +1,48 @@
+#include "suffusion/dem/vtk_writer.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <stdexcept>
+
+#include "suffusion/dem/measures.hpp"
+
+namespace suffusion::dem {
+
+void write_vtu(const Scene& scene, const std::string& path) {
+  const Particles& p = scene.particles;
+  const std::size_t n = p.size();
+  const std::vector<double> moment = internal_moment_traces(scene);
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    out << std::setprecision(10);
+    out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+        << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n";
+    out << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      out << p.position[i][0] << ' ' << p.position[i][1] << ' ' << p.position[i][2] << '\n';
+    out << "</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << i << '\n';
+    out << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << i + 1 << '\n';
+    out << "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << "1\n";
+    out << "</DataArray>\n</Cells>\n<PointData Scalars=\"radius\">\n";
+    out << "<DataArray type=\"Float64\" Name=\"radius\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << p.radius[i] << '\n';
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i)
+      out << p.velocity[i][0] << ' ' << p.velocity[i][1] << ' ' << p.velocity[i][2] << '\n';
+    out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"mp\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << moment[i] << '\n';
+    out << "</DataArray>\n<DataArray type=\"UInt32\" Name=\"id\" format=\"ascii\">\n";
+    for (std::size_t i = 0; i < n; ++i) out << p.identifier[i] << '\n';
+    out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    if (!out) throw std::runtime_error(path + ": write failed");
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename failed");
+}
+
+}  // namespace suffusion::dem

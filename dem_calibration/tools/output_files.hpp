@@ -1,0 +1,85 @@
+#pragma once
+// Output files of suffusion-dem: written to PATH.part and renamed when complete, never with NaN.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "suffusion/dem/measures.hpp"
+
+namespace suffusion::dem::tools {
+
+class AtomicFile {
+ public:
+  explicit AtomicFile(std::string path) : path_(std::move(path)), temporary_(path_ + ".part") {
+    out_.open(temporary_, std::ios::trunc);
+    if (!out_) throw std::invalid_argument(path_ + ": cannot open for writing");
+  }
+  ~AtomicFile() {
+    if (!committed_) {
+      out_.close();
+      std::remove(temporary_.c_str());
+    }
+  }
+  std::ostream& stream() { return out_; }
+  void commit() {
+    out_.close();
+    if (!out_) throw std::runtime_error(path_ + ": write failed");
+    if (std::rename(temporary_.c_str(), path_.c_str()) != 0) throw std::runtime_error(path_ + ": rename failed");
+    committed_ = true;
+  }
+
+ private:
+  std::string path_, temporary_;
+  std::ofstream out_;
+  bool committed_ = false;
+};
+
+inline double finite(double x, const char* what) {
+  if (!std::isfinite(x)) throw std::runtime_error(std::string("non-finite value of ") + what + " (not written)");
+  return x;
+}
+
+// The time series, contract columns first.
+class TimeSeries {
+ public:
+  explicit TimeSeries(const std::string& path) : file_(path) {
+    file_.stream() << "step,time,eps_axial,eps_vol,p,q,eta,porosity,coordination,fe,unbalanced,"
+                      "sigma_1,sigma_2,sigma_3,eps_1,eps_2,eps_3,love_weber_p,love_weber_q,"
+                      "love_weber_11,love_weber_22,love_weber_33,mechanical_coordination,"
+                      "kinetic_energy,n_particles,stage\n";
+    file_.stream() << std::setprecision(10);
+  }
+  void row(std::uint64_t step, double time, const Measures& m, const std::string& stage) {
+    auto& o = file_.stream();
+    const double values[] = {time, m.strain[2], m.volumetric_strain, m.p, m.q, m.eta, m.porosity,
+                             m.coordination, m.fe, m.unbalanced, m.wall_stress[2], m.wall_stress[0],
+                             m.wall_stress[1], m.strain[2], m.strain[0], m.strain[1], m.love_weber_p,
+                             m.love_weber_q, m.love_weber(2, 2), m.love_weber(0, 0), m.love_weber(1, 1),
+                             m.mechanical_coordination, m.kinetic_energy};
+    o << step;
+    for (double v : values) o << ',' << finite(v, "a CSV column");
+    o << ',' << m.particle_count << ',' << stage << '\n';
+    ++rows_;
+  }
+  void commit() { file_.commit(); }
+  std::size_t rows() const { return rows_; }
+
+ private:
+  AtomicFile file_;
+  std::size_t rows_ = 0;
+};
+
+inline void write_json(const std::string& path, const nlohmann::json& value) {
+  AtomicFile file(path);
+  file.stream() << value.dump(2) << '\n';
+  file.commit();
+}
+
+}  // namespace suffusion::dem::tools
