@@ -74,8 +74,10 @@ void write_checkpoint(const Scene& scene, const std::string& path) {
     w.put(static_cast<std::int32_t>(wl.control));
     w.put(wl.velocity);
     w.put(wl.target_stress);
+    w.put(wl.mean_velocity);
   }
   w.put(scene.walls.servo_gain);
+  w.put(scene.walls.servo_memory);
   w.put(scene.walls.servo_max_strain_rate);
   w.put(scene.law.stiffness_per_diameter);
   w.put(scene.law.stiffness_ratio);
@@ -147,8 +149,10 @@ Scene read_checkpoint(const std::string& path) {
     wl.control = static_cast<WallControl>(control);
     wl.velocity = r.get<double>();
     wl.target_stress = r.get<double>();
+    wl.mean_velocity = r.get<double>();
   }
   scene.walls.servo_gain = r.get<double>();
+  scene.walls.servo_memory = r.get<double>();
   scene.walls.servo_max_strain_rate = r.get<double>();
   scene.law.stiffness_per_diameter = r.get<double>();
   scene.law.stiffness_ratio = r.get<double>();

@@ -66,9 +66,11 @@ void Walls::move(double time_step) {
       const double excess = wl.force - wl.target_stress * a;  // > 0: too much compression, back off
       const double max_step = servo_max_strain_rate * length(axis) * time_step;
       double step = wl.stiffness > 0.0 ? servo_gain * excess / wl.stiffness : (excess > 0 ? max_step : -max_step);
-      step = std::clamp(step, -max_step, max_step);
       // Outward is -axis for the lower wall, +axis for the upper wall.
-      wl.velocity = (is_upper(w) ? step : -step) / time_step;
+      step = is_upper(w) ? step : -step;
+      step = std::clamp(step + wl.mean_velocity * time_step, -max_step, max_step);
+      wl.velocity = step / time_step;
+      wl.mean_velocity += servo_memory * (wl.velocity - wl.mean_velocity);
     }
     wl.position += wl.velocity * time_step;
   }
@@ -78,6 +80,7 @@ void Walls::set_all_stress(double target) {
   for (Wall& w : wall) {
     w.control = WallControl::stress;
     w.target_stress = target;
+    w.mean_velocity = 0.0;
   }
 }
 

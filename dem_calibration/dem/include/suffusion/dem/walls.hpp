@@ -17,6 +17,7 @@ struct Wall {
   WallControl control = WallControl::fixed;
   double velocity = 0.0;       // imposed (velocity control) or last servo velocity, along +axis
   double target_stress = 0.0;  // for stress control
+  double mean_velocity = 0.0;  // servo: running mean of its velocity, fed forward (removes lag bias)
   // Results of the last force evaluation.
   double force = 0.0;      // compressive normal force the spheres exert on the wall (>= 0)
   double stiffness = 0.0;  // sum of the contact stiffnesses
@@ -25,7 +26,10 @@ struct Wall {
 
 struct Walls {
   std::array<Wall, 6> wall{};
-  double servo_gain = 0.25;          // fraction of the stiffness-based correction applied per step
+  // Servo: step = mean_velocity dt + gain (F - F_target) / K_wall, capped; the running mean (weight
+  // servo_memory per step) removes the steady lag of a purely proportional servo.
+  double servo_gain = 0.5;
+  double servo_memory = 0.01;
   double servo_max_strain_rate = 1.0;  // cap on a servo wall's speed, as a strain rate of the box (1/s)
 
   static int axis_of(int w) { return w / 2; }
