@@ -8,7 +8,7 @@
 
 namespace suffusion::dem {
 
-constexpr unsigned checkpoint_version = 1;
+constexpr unsigned checkpoint_version = 2;
 
 // Writes to PATH.tmp then renames. Throws std::runtime_error on I/O failure.
 void write_checkpoint(const Scene& scene, const std::string& path);

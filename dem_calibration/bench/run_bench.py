@@ -1,0 +1,208 @@
+#!/usr/bin/python3
+"""Runs the benchmark stages and prints the tables (markdown) quoted in dem_calibration/README.md.
+
+Stages: "yade"   - Yade's TriaxialTest and suffusion-dem on the same scene (Yade's grading r_mean (1 +- 0.3),
+                   compaction friction 5 deg, 100 kPa, same inertial number), one thread each, REPEATS runs,
+                   medians; 10,000 spheres for timing over a shorter strain.
+        "threads" - suffusion-dem 1 vs 2 threads, 10,000 spheres, triaxial phase.
+        "error"  - speed against error: time-step fraction, inertial number, damping, particle count.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def sh(cmd, log, env=None):
+    with open(log, "w") as f:
+        rc = subprocess.call(cmd, stdout=f, stderr=subprocess.STDOUT, env=env)
+    if rc != 0:
+        raise RuntimeError("%s failed (%d), see %s" % (" ".join(cmd), rc, log))
+
+
+def load(path):
+    return json.load(open(path))
+
+
+def late_eta(csv_path, from_strain):
+    import csv
+    rows = [r for r in csv.DictReader(open(csv_path)) if r.get("stage", "triaxial") in ("triaxial", "final")]
+    late = [float(r["eta"]) for r in rows if float(r["eps_axial"]) >= from_strain]
+    peak = max(float(r["eta"]) for r in rows)
+    return peak, (sum(late) / len(late) if late else float("nan"))
+
+
+def phi(eta):
+    import math
+    return math.degrees(math.asin(3 * eta / (6 + eta)))
+
+
+class Bench:
+    def __init__(self, a):
+        self.a = a
+        self.exe = os.path.join(a.bin, "suffusion-dem")
+        os.makedirs(a.out, exist_ok=True)
+
+    def path(self, name):
+        return os.path.join(self.a.out, name)
+
+    def pack(self, name, n, extra, threads=1):
+        out = self.path(name + ".pack")
+        if not os.path.exists(out):
+            sh([self.exe, "pack", "--n", str(n), "--seed", "1", "--out", out, "--summary", self.path(name + "_pack.json"),
+                "--threads", str(threads), "--no-progress"] + extra, self.path(name + "_pack.log"))
+        return out
+
+    def triaxial(self, name, pack, strain, inertial, threads=1, extra=()):
+        sh([self.exe, "triaxial", "--in", pack, "--p3", "1e5", "--axial-strain", str(strain), "--inertial-number",
+            str(inertial), "--out", self.path(name + ".csv"), "--summary", self.path(name + ".json"),
+            "--threads", str(threads), "--no-progress"] + list(extra), self.path(name + ".log"))
+        return load(self.path(name + ".json"))
+
+    def yade(self, name, n, strain, seconds=3000):
+        env = dict(os.environ, BENCH_N=str(n), BENCH_OUT=self.path(name + ".csv"), BENCH_STRAIN=str(strain),
+                   BENCH_SECONDS=str(seconds))
+        t0 = time.time()
+        sh(["yade", "-j1", "-x", "-n", os.path.join(HERE, "yade_triaxial.py")], self.path(name + ".log"), env)
+        s = load(self.path(name + ".json"))
+        s["total_seconds"] = time.time() - t0
+        return s
+
+    # ---------------------------------------------------------------------------------------------
+    def stage_yade(self):
+        a = self.a
+        rows = []
+        for n, strain in [(2000, 0.25), (10000, a.strain_10k)]:
+            ys, ours = [], []
+            for k in range(a.repeats if n == 2000 else 1):
+                ys.append(self.yade("yade_%d_run%d" % (n, k), n, strain))
+            y = ys[0]
+            inertial = y["strain_rate"] * y["mean_diameter"] * (2600 / 1e5) ** 0.5
+            pack = self.pack("ours_yadegrading_%d" % n, n, ["--radius-mean", "0.5e-3", "--radius-spread", "0.3",
+                                                            "--compaction-friction", "5"])
+            for k in range(a.repeats if n == 2000 else 1):
+                ours.append(self.triaxial("ours_%d_run%d" % (n, k), pack, strain, inertial))
+            op = load(self.path("ours_yadegrading_%d_pack.json" % n))
+            y_peak, y_late = late_eta(self.path("yade_%d_run0.csv" % n), strain - 0.05)
+            o_peak, o_late = late_eta(self.path("ours_%d_run0.csv" % n), strain - 0.05)
+            rows.append({"n": n, "strain": strain, "inertial": inertial,
+                         "yade_us": statistics.median(s["us_per_particle_step"] for s in ys),
+                         "ours_us": statistics.median(s["us_per_particle_step"] for s in ours),
+                         "yade_runs": [s["us_per_particle_step"] for s in ys],
+                         "ours_runs": [s["us_per_particle_step"] for s in ours],
+                         "yade_steps": y["triaxial_steps"], "ours_steps": ours[0]["steps"],
+                         "yade_seconds": statistics.median(s["triaxial_seconds"] for s in ys),
+                         "ours_seconds": statistics.median(s["wall_seconds"] for s in ours),
+                         "yade_compaction_seconds": y["compaction_seconds"],
+                         "ours_pack_seconds": op["wall_seconds"],
+                         "yade_porosity": y["porosity"], "ours_porosity": op["porosity"],
+                         "yade_z": y["coordination"], "ours_z": op["coordination"],
+                         "yade_peak_phi": phi(y_peak), "ours_peak_phi": phi(o_peak),
+                         "yade_late_phi": phi(y_late), "ours_late_phi": phi(o_late)})
+        json.dump(rows, open(self.path("yade_comparison.json"), "w"), indent=2)
+
+    def stage_threads(self):
+        a = self.a
+        pack = self.pack("ours_yadegrading_10000", 10000, ["--radius-mean", "0.5e-3", "--radius-spread", "0.3",
+                                                          "--compaction-friction", "5"])
+        rows = []
+        for threads in (1, 2):
+            runs = [self.triaxial("threads_%d_run%d" % (threads, k), pack, a.strain_threads, 1e-3, threads)
+                    for k in range(a.repeats)]
+            rows.append({"threads": threads, "us": statistics.median(r["us_per_particle_step"] for r in runs),
+                         "runs": [r["us_per_particle_step"] for r in runs],
+                         "final_eta": runs[0]["final_eta"]})
+        json.dump(rows, open(self.path("threads.json"), "w"), indent=2)
+
+    def stage_error(self):
+        a = self.a
+        base = {"dt": 0.3, "inertial": 1e-3, "damping": 0.2, "n": 2000}
+        cases = [dict(base)]
+        cases += [dict(base, dt=v) for v in (0.15, 0.45)]
+        cases += [dict(base, inertial=v) for v in (3e-4, 3e-3, 1e-2)]
+        cases += [dict(base, damping=v) for v in (0.05, 0.4)]
+        cases += [dict(base, n=v) for v in (1000, 5000, 10000)]
+        rows = []
+        for c in cases:
+            name = "error_n%d_dt%g_I%g_d%g" % (c["n"], c["dt"], c["inertial"], c["damping"])
+            pack = self.pack("error_pack_n%d_dt%g_d%g" % (c["n"], c["dt"], c["damping"]), c["n"],
+                             ["--compaction-friction", "0", "--dt-fraction", str(c["dt"]), "--damping", str(c["damping"])])
+            pj = load(pack.replace(".pack", "_pack.json"))
+            s = self.triaxial(name, pack, 0.25, c["inertial"])
+            peak, late = late_eta(self.path(name + ".csv"), 0.20)
+            rows.append(dict(c, porosity=pj["porosity"], peak_phi=phi(peak), late_phi=phi(late),
+                             seconds=s["wall_seconds"] + pj["wall_seconds"], triaxial_seconds=s["wall_seconds"],
+                             steps=s["steps"], us=s["us_per_particle_step"]))
+            json.dump(rows, open(self.path("speed_error.json"), "w"), indent=2)
+
+    # ---------------------------------------------------------------------------------------------
+    def tables(self):
+        out = []
+        p = self.path("yade_comparison.json")
+        if os.path.exists(p):
+            rows = load(p)
+            out.append("### suffusion-dem vs Yade 2023.02a (TriaxialTest), one thread each, triaxial phase\n")
+            out.append("| N | strain | I | Yade us/particle-step | ours us/particle-step | speed-up | Yade steps | ours steps | Yade s | ours s | wall-time ratio |")
+            out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+            for r in rows:
+                out.append("| %d | %.2f | %.2g | %.3f | %.3f | %.1fx | %d | %d | %.0f | %.0f | %.1fx |" % (
+                    r["n"], r["strain"], r["inertial"], r["yade_us"], r["ours_us"], r["yade_us"] / r["ours_us"],
+                    r["yade_steps"], r["ours_steps"], r["yade_seconds"], r["ours_seconds"],
+                    r["yade_seconds"] / r["ours_seconds"]))
+            out.append("\nRuns (us/particle-step): " + "; ".join(
+                "N=%d Yade %s, ours %s" % (r["n"], ["%.3f" % x for x in r["yade_runs"]], ["%.3f" % x for x in r["ours_runs"]])
+                for r in rows))
+            out.append("\n| N | | porosity | z | peak phi (deg) | late phi (deg, last 5 % strain) |\n|---|---|---|---|---|---|")
+            for r in rows:
+                for who in ("yade", "ours"):
+                    out.append("| %d | %s | %.3f | %.2f | %.1f | %.1f |" % (r["n"], who, r[who + "_porosity"], r[who + "_z"],
+                                                                           r[who + "_peak_phi"], r[who + "_late_phi"]))
+        p = self.path("threads.json")
+        if os.path.exists(p):
+            rows = load(p)
+            out.append("\n### Threads (10,000 spheres, triaxial phase)\n\n| threads | us/particle-step (median) | runs | speed-up |\n|---|---|---|---|")
+            for r in rows:
+                out.append("| %d | %.3f | %s | %.2fx |" % (r["threads"], r["us"], ", ".join("%.3f" % x for x in r["runs"]),
+                                                            rows[0]["us"] / r["us"]))
+        p = self.path("speed_error.json")
+        if os.path.exists(p):
+            rows = load(p)
+            b = rows[0]
+            out.append("\n### Speed against error (triaxial at 100 kPa to 25 %, one thread; change vs the first row)\n")
+            out.append("| N | dt fraction | I | damping | porosity | peak phi | late phi (20-25 %) | d peak | d late | d porosity | wall s (pack + triaxial) | us/particle-step |")
+            out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
+            for r in rows:
+                out.append("| %d | %.2f | %.0e | %.2f | %.4f | %.2f | %.2f | %+.2f | %+.2f | %+.4f | %.0f | %.3f |" % (
+                    r["n"], r["dt"], r["inertial"], r["damping"], r["porosity"], r["peak_phi"], r["late_phi"],
+                    r["peak_phi"] - b["peak_phi"], r["late_phi"] - b["late_phi"], r["porosity"] - b["porosity"],
+                    r["seconds"], r["us"]))
+        text = "\n".join(out) + "\n"
+        open(self.path("tables.md"), "w").write(text)
+        print(text)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--bin", default="build/bin")
+    ap.add_argument("--out", default="dem_calibration/results/bench")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--strain-10k", type=float, default=0.02, help="axial strain of the 10,000-sphere timing runs")
+    ap.add_argument("--strain-threads", type=float, default=0.01)
+    ap.add_argument("stages", nargs="*", default=["yade", "threads", "error"])
+    a = ap.parse_args()
+    b = Bench(a)
+    for s in a.stages:
+        if s != "tables":
+            getattr(b, "stage_" + s)()
+        b.tables()
+    if not a.stages:
+        b.tables()
+
+
+if __name__ == "__main__":
+    main()
