@@ -69,8 +69,16 @@ def main():
     ap.add_argument("--budget", type=int, default=60000)
     ap.add_argument("--one-at-a-time", action="store_true",
                     help="also run eta=0.57 size-load one particle at a time (batch comparison)")
+    ap.add_argument("--etas", default=",".join("%g" % e for e in ETAS),
+                    help="comma-separated eta values of the 100 kPa extractions (seed's by default)")
+    ap.add_argument("--continue-etas", default=None,
+                    help="comma-separated eta values whose size-load extraction is followed by a continued "
+                         "triaxial (default: all)")
+    ap.add_argument("--force", action="store_true", help="rerun runs whose summary already exists")
     ap.add_argument("--plots-only", action="store_true")
     a = ap.parse_args()
+    ETAS[:] = [float(x) for x in a.etas.split(",")]
+    continue_etas = ETAS if a.continue_etas is None else [float(x) for x in a.continue_etas.split(",")]
 
     exe = os.path.join(a.bin, "suffusion-dem")
     runs = os.path.join(a.out, "runs")
@@ -88,7 +96,8 @@ def main():
             fs = [pool.submit(run, [exe, "pack", "--n", str(a.n), "--p0", str(p), "--seed", str(a.seed),
                                     "--compaction-friction", str(a.compaction_friction), "--out", pack_path(p),
                                     "--summary", pack_path(p).replace(".pack", ".json")] + common,
-                              pack_path(p).replace(".pack", ".log")) for p in PRESSURES]
+                              pack_path(p).replace(".pack", ".log")) for p in PRESSURES
+                  if a.force or not os.path.exists(pack_path(p))]
             for f in fs:
                 f.result()
         # 2-4. Triaxials and extractions, longest first.
@@ -104,7 +113,7 @@ def main():
                        "--fe-max", str(a.fe_max), "--batch-fe", str(a.batch_fe), "--budget", str(a.budget),
                        "--inertial-number", str(a.inertial_number), "--out", name + ".csv",
                        "--summary", name + ".json", "--removed", name + "_removed.csv"]
-                if crit == "size-load":
+                if crit == "size-load" and any(abs(eta - c) < 1e-9 for c in continue_etas):
                     cmd += ["--continue-axial-strain", str(a.axial_strain)]
                 jobs.append(cmd)
         for p in [50e3, 200e3]:
@@ -119,6 +128,8 @@ def main():
                          "--fe-max", str(a.fe_max), "--batch-fe", "0", "--budget", str(a.budget),
                          "--inertial-number", str(a.inertial_number), "--out", name + ".csv",
                          "--summary", name + ".json", "--removed", name + "_removed.csv"])
+        summary_of = lambda cmd: cmd[cmd.index("--summary") + 1]
+        jobs = [cmd for cmd in jobs if a.force or not os.path.exists(summary_of(cmd))]
         with futures.ThreadPoolExecutor(a.jobs) as pool:
             fs = {pool.submit(run, cmd + common, cmd[cmd.index("--out") + 1].replace(".csv", ".log")): cmd for cmd in jobs}
             for f in futures.as_completed(fs):
@@ -174,11 +185,12 @@ def report(a, runs, wall):
             if not s["failed"] and rs:
                 axes[k].plot([rs[-1]["fe"] * 100], [(rs[-1]["eps_vol"] - e0) * 100], "o", color=line[0].get_color())
             removed = read_csv(os.path.join(runs, name + "_removed.csv"))
+            # Floating grains removed before the first loaded one: the fe of the first extraction
+            # record (the first removal batch holds all of them), if the first removal was floating.
+            extraction_rows = [r for r in rs if r["stage"] == "extraction"]
             floating = 0.0
-            for r in removed:
-                if r["mp_normalised"] != 0.0:
-                    break
-                floating = r["fe"]
+            if removed and removed[0]["mp_normalised"] == 0.0 and extraction_rows:
+                floating = extraction_rows[0]["fe"]
             table.append({"criterion": crit, "eta": eta, "eta_hold": s.get("eta_hold"),
                           "outcome": "failure" if s["failed"] else "stable", "fe_at_failure": s["fe_at_failure"],
                           "fe_final": s["fe_final"], "floating_fe_first": floating if crit == "size-load" else None,

@@ -127,7 +127,7 @@ struct PackOptions {
   double p0 = 100e3;
   std::uint64_t seed = 1;
   std::string out;
-  double compaction_friction = 5.0;
+  double compaction_friction = 0.0;  // densest packing; matches the seed porosity best
   double friction = 35.0;
   double d_min = 0.5e-3, d_max = 1.5e-3;
   double radius_mean = 0.0, radius_spread = 0.3;

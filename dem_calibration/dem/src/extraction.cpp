@@ -112,11 +112,11 @@ ExtractionResult extract(Scene& scene, const ExtractionParameters& parameters, c
       batch_mass += p.mass[i];
     }
     // Report the removals before the arrays change.
+    double running_mass = scene.extracted_mass;
     for (std::size_t i : batch) {
       const double normalised = mean_moment > 0.0 ? moment[i] / mean_moment : 0.0;
-      if (hooks.removed)
-        hooks.removed(p.identifier[i], p.radius[i], normalised,
-                      (scene.extracted_mass + p.mass[i]) / scene.initial_mass);
+      running_mass += p.mass[i];
+      if (hooks.removed) hooks.removed(p.identifier[i], p.radius[i], normalised, running_mass / scene.initial_mass);
       candidates.erase(p.identifier[i]);
       if (floating_batch) ++result.removed_floating;
     }
