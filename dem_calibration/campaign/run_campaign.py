@@ -135,7 +135,12 @@ def main():
             for f in futures.as_completed(fs):
                 cmd = fs[f]
                 print("%7.1f s  %s" % (f.result(), os.path.basename(cmd[cmd.index("--out") + 1])), flush=True)
-    wall = time.time() - t_start
+    # Campaign cost: the sum of the runs' own wall times (runs may come from several invocations).
+    wall = 0.0
+    for f in os.listdir(runs):
+        if f.endswith(".json"):
+            wall += json.load(open(os.path.join(runs, f))).get("wall_seconds", 0.0)
+    print("this invocation: %.0f s" % (time.time() - t_start))
     report(a, runs, wall)
 
 
@@ -291,7 +296,7 @@ def report(a, runs, wall):
         for t in table:
             f.write("| %s | %.2f | %s | %s | %.3f | %.0f |\n" % (t["criterion"], t["eta"], t["outcome"],
                     "%.3f" % t["fe_at_failure"] if t["fe_at_failure"] is not None else "-", t["fe_final"], t["wall_seconds"]))
-        f.write("\nCampaign wall time: %.0f s\n" % wall)
+        f.write("\nCampaign cost (sum of the runs' wall times, one thread each): %.0f s\n" % wall)
     print(open(os.path.join(out, "summary.md")).read())
 
 
