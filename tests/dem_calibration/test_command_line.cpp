@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <sys/wait.h>
 
@@ -63,6 +64,15 @@ TEST(CommandLine, PackTriaxialErodeOutputs) {
                 "e.csv --summary " + dir() + "e.json"),
             0);
   EXPECT_EQ(first_line(dir() + "e.csv").rfind("step,time,eps_axial", 0), 0u);
+  // VTK snapshots.
+  ASSERT_EQ(run("triaxial --in " + pack + " --axial-strain 0.002 --inertial-number 1e-2 --out " + dir() +
+                "v.csv --vtk " + dir() + "vtk"),
+            0);
+  std::ifstream vtu(dir() + "vtk/particles_000_initial.vtu");
+  ASSERT_TRUE(vtu.good());
+  const std::string head((std::istreambuf_iterator<char>(vtu)), std::istreambuf_iterator<char>());
+  EXPECT_NE(head.find("NumberOfPoints=\"150\""), std::string::npos);
+  EXPECT_NE(head.find("Name=\"mp\""), std::string::npos);
   // No partial file left behind.
   std::ifstream part(dir() + "e.csv.part");
   EXPECT_FALSE(part.good());

@@ -8,8 +8,8 @@ double ContactLaw::friction_coefficient() const {
   return std::tan(friction_deg * 3.14159265358979323846 / 180.0);
 }
 
-void evaluate_pair(const ContactLaw& law, const Particles& particles, double time_step, const PairState& pair,
-                   PairResult& result) {
+void evaluate_pair(const ContactLaw& law, double friction_coefficient, const Particles& particles, double time_step,
+                   const PairState& pair, PairResult& result) {
   const std::size_t i = pair.first;
   const std::size_t j = pair.second;
   const Vector3 branch = particles.position[j] - particles.position[i];
@@ -44,7 +44,7 @@ void evaluate_pair(const ContactLaw& law, const Particles& particles, double tim
   shear += kt * time_step * tangential_velocity;
   shear -= shear.dot(normal) * normal;
   const double normal_force = kn * overlap;
-  const double limit = normal_force * law.friction_coefficient();
+  const double limit = normal_force * friction_coefficient;
   const double shear_norm = shear.norm();
   if (shear_norm > limit) shear *= (shear_norm > 0.0 ? limit / shear_norm : 0.0);
   result.touching = true;

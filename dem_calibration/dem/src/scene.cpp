@@ -31,6 +31,7 @@ void Scene::compute_forces() {
   const long long pair_count = static_cast<long long>(neighbours.pairs.size());
   pair_results.resize(neighbours.pairs.size());
   const double dt = time_step;
+  const double mu = law.friction_coefficient();
 #pragma omp parallel for schedule(static)
   for (long long p = 0; p < pair_count; ++p) {
     const PairState& pair = neighbours.pairs[p];
@@ -41,7 +42,7 @@ void Scene::compute_forces() {
       pair_results[p].touching = false;
       continue;
     }
-    evaluate_pair(law, particles, dt, pair, pair_results[p]);
+    evaluate_pair(law, mu, particles, dt, pair, pair_results[p]);
   }
   const long long n = static_cast<long long>(particles.size());
 #pragma omp parallel for schedule(static)

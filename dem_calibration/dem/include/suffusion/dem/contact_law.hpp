@@ -43,7 +43,8 @@ struct PairResult {
 };
 
 // Evaluates a pair at the current positions and half-step velocities (pure: `pair` is not changed).
-void evaluate_pair(const ContactLaw& law, const Particles& particles, double time_step, const PairState& pair,
-                   PairResult& result);
+// `friction_coefficient` is law.friction_coefficient(), passed in to be computed once per step.
+void evaluate_pair(const ContactLaw& law, double friction_coefficient, const Particles& particles, double time_step,
+                   const PairState& pair, PairResult& result);
 
 }  // namespace suffusion::dem
