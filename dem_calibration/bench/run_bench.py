@@ -59,12 +59,16 @@ class Bench:
         return out
 
     def triaxial(self, name, pack, strain, inertial, threads=1, extra=()):
+        if os.path.exists(self.path(name + ".json")) and not self.a.force:
+            return load(self.path(name + ".json"))
         sh([self.exe, "triaxial", "--in", pack, "--p3", "1e5", "--axial-strain", str(strain), "--inertial-number",
             str(inertial), "--out", self.path(name + ".csv"), "--summary", self.path(name + ".json"),
             "--threads", str(threads), "--no-progress"] + list(extra), self.path(name + ".log"))
         return load(self.path(name + ".json"))
 
     def yade(self, name, n, strain, seconds=3000):
+        if os.path.exists(self.path(name + ".json")) and not self.a.force:
+            return load(self.path(name + ".json"))
         env = dict(os.environ, BENCH_N=str(n), BENCH_OUT=self.path(name + ".csv"), BENCH_STRAIN=str(strain),
                    BENCH_SECONDS=str(seconds))
         t0 = time.time()
@@ -77,7 +81,8 @@ class Bench:
     def stage_yade(self):
         a = self.a
         rows = []
-        for n, strain in [(2000, 0.25), (10000, a.strain_10k)]:
+        sizes = [(n, 0.25 if n <= 2000 else a.strain_10k) for n in a.yade_sizes]
+        for n, strain in sizes:
             ys, ours = [], []
             for k in range(a.repeats if n == 2000 else 1):
                 ys.append(self.yade("yade_%d_run%d" % (n, k), n, strain))
@@ -108,13 +113,14 @@ class Bench:
 
     def stage_threads(self):
         a = self.a
-        pack = self.pack("ours_yadegrading_10000", 10000, ["--radius-mean", "0.5e-3", "--radius-spread", "0.3",
-                                                          "--compaction-friction", "5"])
+        n = a.threads_n
+        pack = self.pack("ours_yadegrading_%d" % n, n, ["--radius-mean", "0.5e-3", "--radius-spread", "0.3",
+                                                        "--compaction-friction", "5"])
         rows = []
         for threads in (1, 2):
-            runs = [self.triaxial("threads_%d_run%d" % (threads, k), pack, a.strain_threads, 1e-3, threads)
+            runs = [self.triaxial("threads_n%d_%d_run%d" % (n, threads, k), pack, a.strain_threads, 1e-3, threads)
                     for k in range(a.repeats)]
-            rows.append({"threads": threads, "us": statistics.median(r["us_per_particle_step"] for r in runs),
+            rows.append({"n": n, "threads": threads, "us": statistics.median(r["us_per_particle_step"] for r in runs),
                          "runs": [r["us_per_particle_step"] for r in runs],
                          "final_eta": runs[0]["final_eta"]})
         json.dump(rows, open(self.path("threads.json"), "w"), indent=2)
@@ -124,9 +130,9 @@ class Bench:
         base = {"dt": 0.3, "inertial": 1e-3, "damping": 0.2, "n": 2000}
         cases = [dict(base)]
         cases += [dict(base, dt=v) for v in (0.15, 0.45)]
-        cases += [dict(base, inertial=v) for v in (3e-4, 3e-3, 1e-2)]
+        cases += [dict(base, inertial=v) for v in a.inertial_numbers]
         cases += [dict(base, damping=v) for v in (0.05, 0.4)]
-        cases += [dict(base, n=v) for v in (1000, 5000, 10000)]
+        cases += [dict(base, n=v) for v in a.sizes]
         rows = []
         for c in cases:
             name = "error_n%d_dt%g_I%g_d%g" % (c["n"], c["dt"], c["inertial"], c["damping"])
@@ -165,7 +171,7 @@ class Bench:
         p = self.path("threads.json")
         if os.path.exists(p):
             rows = load(p)
-            out.append("\n### Threads (10,000 spheres, triaxial phase)\n\n| threads | us/particle-step (median) | runs | speed-up |\n|---|---|---|---|")
+            out.append("\n### Threads (triaxial phase, %d spheres, %.0f %% axial strain)\n\n| threads | us/particle-step (median) | runs | speed-up |\n|---|---|---|---|" % (rows[0]["n"], 100 * self.a.strain_threads))
             for r in rows:
                 out.append("| %d | %.3f | %s | %.2fx |" % (r["threads"], r["us"], ", ".join("%.3f" % x for x in r["runs"]),
                                                             rows[0]["us"] / r["us"]))
@@ -193,6 +199,12 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--strain-10k", type=float, default=0.02, help="axial strain of the 10,000-sphere timing runs")
     ap.add_argument("--strain-threads", type=float, default=0.01)
+    ap.add_argument("--threads-n", type=int, default=10000, help="particle count of the threads stage")
+    ap.add_argument("--force", action="store_true", help="rerun runs whose summary exists")
+    ap.add_argument("--yade-sizes", type=lambda t: [int(x) for x in t.split(",")], default=[2000, 10000])
+    ap.add_argument("--sizes", type=lambda t: [int(x) for x in t.split(",")], default=[1000, 5000, 10000],
+                    help="particle counts of the speed-vs-error stage (besides 2000)")
+    ap.add_argument("--inertial-numbers", type=lambda t: [float(x) for x in t.split(",")], default=[3e-4, 3e-3, 1e-2])
     ap.add_argument("stages", nargs="*", default=["yade", "threads", "error"])
     a = ap.parse_args()
     b = Bench(a)
