@@ -120,7 +120,7 @@ class Bench:
         for threads in (1, 2):
             runs = [self.triaxial("threads_n%d_%d_run%d" % (n, threads, k), pack, a.strain_threads, 1e-3, threads)
                     for k in range(a.repeats)]
-            rows.append({"n": n, "threads": threads, "us": statistics.median(r["us_per_particle_step"] for r in runs),
+            rows.append({"n": n, "strain": a.strain_threads, "threads": threads, "us": statistics.median(r["us_per_particle_step"] for r in runs),
                          "runs": [r["us_per_particle_step"] for r in runs],
                          "final_eta": runs[0]["final_eta"]})
         json.dump(rows, open(self.path("threads.json"), "w"), indent=2)
@@ -171,7 +171,7 @@ class Bench:
         p = self.path("threads.json")
         if os.path.exists(p):
             rows = load(p)
-            out.append("\n### Threads (triaxial phase, %d spheres, %.0f %% axial strain)\n\n| threads | us/particle-step (median) | runs | speed-up |\n|---|---|---|---|" % (rows[0]["n"], 100 * self.a.strain_threads))
+            out.append("\n### Threads (triaxial phase, %d spheres, %.0f %% axial strain)\n\n| threads | us/particle-step (median) | runs | speed-up |\n|---|---|---|---|" % (rows[0]["n"], 100 * rows[0].get("strain", self.a.strain_threads)))
             for r in rows:
                 out.append("| %d | %.3f | %s | %.2fx |" % (r["threads"], r["us"], ", ".join("%.3f" % x for x in r["runs"]),
                                                             rows[0]["us"] / r["us"]))
