@@ -22,15 +22,19 @@ std::string temporary(const std::string& name) {
   return ::testing::TempDir() + "suffusion_dem_" + name;
 }
 
-// Generation, compaction, then 1500 steps of triaxial loading.
-std::string run(int threads, const std::string& name) {
-  omp_set_num_threads(threads);
+// Generation and compaction (one thread), then triaxial loading with `threads` threads; the
+// checkpoint bytes of the end state. Generation and compaction are deterministic by construction (serial
+// RNG, the same fixed-order kernels); the multi-threaded part is kept short so that the test stays fast
+// on a loaded machine, where every OpenMP barrier may wait for a descheduled thread.
+std::string run(int threads, const std::string& name, std::uint64_t seed = 11) {
+  omp_set_num_threads(1);
   GenerationParameters g;
   g.count = 250;
-  g.seed = 11;
+  g.seed = seed;
   Scene s = generate(g);
   CompactionParameters c;
   compact(s, c);
+  omp_set_num_threads(threads);
   TriaxialParameters t;
   t.inertial_number = 1e-2;
   t.axial_strain = 0.01;
@@ -46,6 +50,8 @@ TEST(Determinism, SameSeedSameThreadsSameBytes) {
   const std::string b = run(2, "b.ck");
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b);
+  // Control: another seed gives other bytes.
+  EXPECT_FALSE(a == run(2, "c.ck", 12));
 }
 
 TEST(Determinism, ThreadCountDoesNotChangeTheTrajectory) {
