@@ -4,22 +4,14 @@
 #include <cmath>
 #include <vector>
 
-#include "suffusion/dem/dem.hpp"
+#include "compacted_sample.hpp"
 
 using namespace suffusion::dem;
 
 namespace {
 const Scene& dense_sample() {
-  static const Scene scene = [] {
-    GenerationParameters g;
-    g.count = 600;
-    g.seed = 3;
-    Scene s = generate(g);
-    CompactionParameters c;
-    c.compaction_friction_deg = 0.0;  // frictionless compaction: the densest state
-    EXPECT_TRUE(compact(s, c).converged);
-    return s;
-  }();
+  // Frictionless compaction: the densest state.
+  static const Scene scene = test_support::compacted_sample(600, 3, 0.0);
   return scene;
 }
 }  // namespace

@@ -4,23 +4,13 @@
 
 #include <cmath>
 
-#include "suffusion/dem/dem.hpp"
+#include "compacted_sample.hpp"
 
 using namespace suffusion::dem;
 
 namespace {
 const Scene& packed() {
-  static const Scene scene = [] {
-    GenerationParameters g;
-    g.count = 300;
-    g.seed = 7;
-    Scene s = generate(g);
-    CompactionParameters c;
-    c.compaction_friction_deg = 5.0;
-    const CompactionResult r = compact(s, c);
-    EXPECT_TRUE(r.converged);
-    return s;
-  }();
+  static const Scene scene = test_support::compacted_sample(300, 7, 5.0);
   return scene;
 }
 }  // namespace
