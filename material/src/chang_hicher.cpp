@@ -25,16 +25,6 @@ Eigen::Matrix<double, 3, 6> spread_matrix(const Vector3 &m)
 
 const Vector6 voigt_identity = (Vector6() << 1, 1, 1, 0, 0, 0).finished();
 
-// P's products are spelled out: P has two non-zeros per column, and a dense 3×6 product spent
-// most of an update multiplying zeros.
-
-/// σ m for a Voigt stress: P(m) σ.
-inline Vector3 traction(const Vector6 &s, const Vector3 &m)
-{
-  return {s[0] * m[0] + s[3] * m[1] + s[4] * m[2], s[3] * m[0] + s[1] * m[1] + s[5] * m[2],
-          s[4] * m[0] + s[5] * m[1] + s[2] * m[2]};
-}
-
 /// x where mask is 1 and 1 where it is 0: a denominator that stays finite off the mask. Masks are
 /// 0/1 arrays rather than select() because Eigen's select() does not vectorise.
 template <typename Values, typename Mask>
@@ -43,7 +33,9 @@ auto one_outside(const Values &x, const Mask &mask)
   return (x * mask + (1 - mask)).eval();
 }
 
-/// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes).
+/// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes). P's
+/// products are spelled out: P has two non-zeros per column, and a dense 3×6 product spent most
+/// of an update multiplying zeros.
 template <int Planes>
 Eigen::Array<double, Planes, 6> symmetric_products(const Eigen::Array<double, Planes, 3> &m,
                                                    const Eigen::Array<double, Planes, 3> &x)
@@ -158,30 +150,23 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
   tan_phi_mu_ = std::tan(parameters.phi_mu_deg * degree);
   tan_phi_0_ = std::tan(parameters.phi_0_deg * degree);
 
+  plane_count_ = static_cast<int>(rule.normals.size());
   elastic_compliance_unit_.setZero();
-  for (std::size_t a = 0; a < rule.normals.size(); ++a)
-  {
-    Plane plane;
-    plane.normal = rule.normals[a];
-    plane.dual = fabric_inverse * plane.normal;
-    plane.weight = rule.weights[a];
-    const Eigen::Matrix<double, 3, 6> spread = spread_matrix(plane.dual);
-    const Matrix3 contact_compliance =
-      Matrix3::Identity() / tangential_stiffness_ +
-      (1.0 / normal_stiffness_ - 1.0 / tangential_stiffness_) * plane.normal * plane.normal.transpose();
-    elastic_compliance_unit_ +=
-      plane.weight * spread.transpose() * contact_compliance * spread;
-    planes_.push_back(plane);
-  }
-
   columns_.normal.setZero();
   columns_.dual.setZero();
   columns_.weight.setZero();
-  for (int k = 0; k < n_planes(); ++k)
+  for (int k = 0; k < plane_count_; ++k)
   {
-    columns_.normal.row(k) = planes_[k].normal.transpose().array();
-    columns_.dual.row(k) = planes_[k].dual.transpose().array();
-    columns_.weight[k] = planes_[k].weight;
+    const Vector3 &normal = rule.normals[k];
+    const Vector3 dual = fabric_inverse * normal;
+    const Eigen::Matrix<double, 3, 6> spread = spread_matrix(dual);
+    const Matrix3 contact_compliance =
+      Matrix3::Identity() / tangential_stiffness_ +
+      (1.0 / normal_stiffness_ - 1.0 / tangential_stiffness_) * normal * normal.transpose();
+    elastic_compliance_unit_ += rule.weights[k] * spread.transpose() * contact_compliance * spread;
+    columns_.normal.row(k) = normal.transpose().array();
+    columns_.dual.row(k) = dual.transpose().array();
+    columns_.weight[k] = rule.weights[k];
   }
   columns_.dual_products = symmetric_products(columns_.dual, columns_.dual);
   columns_.dual_products.rightCols<3>() *= 0.5;  // m_p m_q, not the symmetric sum 2 m_p m_q
@@ -211,14 +196,13 @@ ChangHicherState ChangHicherLaw::initial_state(const Vector6 &stress, double voi
   // Each plane starts on its hardening curve, as after a monotonic loading to this stress, so
   // that an anisotropic initial stress is not an instant jump of sliding in the first step. The
   // plastic displacements start at zero: only their increments enter the strain.
-  const double c = force_scale(void_ratio);
   const double a = interlocking_friction(void_ratio, mean_stress(stress));
+  LocalForces forces;
+  local_forces(force_scale(void_ratio), stress, forces);
   for (int k = 0; k < n_planes(); ++k)
   {
     state.plastic_displacement[k].setZero();
-    const Vector3 f = c * traction(stress, planes_[k].dual);
-    const double fn = f.dot(planes_[k].normal);
-    const double shear = (f - fn * planes_[k].normal).norm();
+    const double shear = forces.shear[k], fn = forces.normal[k];
     const double r = fn > 0 ? shear / fn : 0.0;
     state.sliding[k] = r > 0 && r < a ? shear * a / (plastic_stiffness_ * (a - r)) : 0.0;
   }
@@ -271,17 +255,13 @@ Matrix6 ChangHicherLaw::elastic_tangent(double e) const
 
 double ChangHicherLaw::max_mobilised_ratio(const ChangHicherState &state) const
 {
-  const double c = force_scale(state.void_ratio);
   const double a = interlocking_friction(state.void_ratio, mean_stress(state.stress));
+  LocalForces forces;
+  local_forces(force_scale(state.void_ratio), state.stress, forces);
   double largest = 0;
-  for (const Plane &plane : planes_)
-  {
-    const Vector3 f = c * traction(state.stress, plane.dual);
-    const double fn = f.dot(plane.normal);
-    const double t = (f - fn * plane.normal).norm();
-    if (t > 0)
-      largest = std::max(largest, fn > 0 ? t / fn / a : HUGE_VAL);
-  }
+  for (int k = 0; k < n_planes(); ++k)
+    if (forces.shear[k] > 0)
+      largest = std::max(largest, forces.normal[k] > 0 ? forces.shear[k] / forces.normal[k] / a : HUGE_VAL);
   return largest;
 }
 

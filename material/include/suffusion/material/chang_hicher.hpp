@@ -56,7 +56,7 @@ public:
   explicit ChangHicherLaw(const ChangHicherParameters &parameters);
 
   const ChangHicherParameters &parameters() const { return parameters_; }
-  int n_planes() const { return static_cast<int>(planes_.size()); }
+  int n_planes() const { return plane_count_; }
 
   /// A virgin state at the given stress and void ratio (no sliding history).
   ChangHicherState initial_state(const Vector6 &stress, double void_ratio) const;
@@ -94,13 +94,6 @@ public:
   Matrix6 elastic_tangent(double void_ratio) const;
 
 private:
-  struct Plane
-  {
-    Vector3 normal;
-    Vector3 dual;                        ///< m = A⁻¹ n: f = c σ m and ε = (1/l) Σ w sym(m ⊗ δ)
-    double weight;
-  };
-
   /// The planes padded to a whole number of SSE2 packets (2 doubles; padding planes have zero
   /// normal, dual and weight, so they carry no force and never slide).
   static constexpr int padded_planes = (max_planes + 1) / 2 * 2;
@@ -145,8 +138,8 @@ private:
                                  const Evaluation &evaluation) const;
 
   ChangHicherParameters parameters_;
-  std::vector<Plane> planes_;
-  PlaneColumns columns_;  ///< planes_ again, by column (padded)
+  int plane_count_ = 0;
+  PlaneColumns columns_;  ///< the planes by column (padded)
   double normal_stiffness_, tangential_stiffness_, plastic_stiffness_, inverse_plastic_stiffness_;
   double tan_phi_mu_, tan_phi_0_;
   Matrix6 elastic_compliance_unit_;  ///< Σ w Pᵀ C_e P: the elastic compliance is (c/l) times it
