@@ -48,7 +48,7 @@ bool MaterialPoint::attempt(const ControlledStep &step, ChangHicherState &end,
   {
     const IntegrationReport report = law_.integrate_substepped(
       state_, strain_increment, step.eroded_fraction_end, end, &tangent, options);
-    updates_ += report.newton_iterations > 0 ? report.substeps + 0 : 0;
+    updates_ += report.substeps;
     if (report.status != IntegrationStatus::ok)
       return false;
     Vector6 stress_gap = Vector6::Zero();

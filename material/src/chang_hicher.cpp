@@ -611,7 +611,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     end.sliding[k] = evaluation.sliding[k];
     end.plastic_displacement[k] = start.plastic_displacement[k] + evaluation.plastic_increment.row(k).transpose().matrix();
   }
-  if (tangent && options.want_tangent)
+  if (tangent)
     *tangent = lu.solve(Matrix6::Identity() +
                         (1 + e) * evaluation.residual_void_ratio * voigt_identity.transpose());
   return report;

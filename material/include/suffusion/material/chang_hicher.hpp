@@ -46,7 +46,6 @@ struct ChangHicherState
 struct IntegrationOptions
 {
   double tolerance = 0;        ///< relative stress error; 0 takes the card's
-  bool want_tangent = true;    ///< compute the consistent tangent
   int max_substeps = 100000;   ///< for integrate_substepped: the smallest sub-step is 1/max_substeps
 };
 
