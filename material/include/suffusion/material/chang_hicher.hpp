@@ -68,8 +68,10 @@ public:
                               const IntegrationOptions &options = {}) const;
 
   /// The same increment, split into error-controlled sub-steps where one step would exceed the
-  /// tolerance or fail to converge. The tangent is then that of the last sub-step (exact when no
-  /// sub-step was needed). Reports failed when the sub-step would have to fall below 1/max_substeps.
+  /// tolerance or fail to converge. Each sub-step may err by its share of the tolerance, so the
+  /// tolerance bounds the error of the whole increment. The tangent is then that of the last
+  /// sub-step (exact when no sub-step was needed). Reports failed when the sub-step would have
+  /// to fall below 1/max_substeps.
   IntegrationReport integrate_substepped(const ChangHicherState &start,
                                          const Vector6 &strain_increment,
                                          double eroded_fraction_end, ChangHicherState &end,
