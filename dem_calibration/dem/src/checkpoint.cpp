@@ -93,9 +93,11 @@ void write_checkpoint(const Scene& scene, const std::string& path) {
   w.put(static_cast<std::uint64_t>(scene.initial_count));
   w.put(scene.extracted_mass);
   std::uint64_t touching = 0;
-  for (const PairState& s : scene.neighbours.pairs) touching += s.touching ? 1 : 0;
+  const std::size_t pair_count = scene.neighbours.pairs.size();
+  for (std::size_t q = 0; q < pair_count; ++q) touching += scene.contact_state(q).touching ? 1 : 0;
   w.put(touching);
-  for (const PairState& s : scene.neighbours.pairs) {
+  for (std::size_t q = 0; q < pair_count; ++q) {
+    const PairState s = scene.contact_state(q);
     if (!s.touching) continue;
     w.put(p.identifier[s.first]);
     w.put(p.identifier[s.second]);

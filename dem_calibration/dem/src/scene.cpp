@@ -20,57 +20,22 @@ void Scene::set_reference() {
   extracted_mass = 0.0;
 }
 
-void Scene::rebuild_neighbours() {
-  neighbours.skin = skin_fraction * particles.mean_radius();
-  neighbours.build(particles);
+PairState Scene::contact_state(std::size_t p) const {
+  PairState state = neighbours.pairs[p];
+  if (commit_pending_) {
+    const PairResult& r = pair_results[p];
+    state.touching = r.touching;
+    if (r.touching) {
+      state.normal = r.normal;
+      state.shear_force = r.shear_force;
+    }
+  }
+  return state;
 }
 
-void Scene::compute_forces() {
-  if (forces_valid_) return;
-  if (neighbours.skin <= 0.0 || neighbours.needs_rebuild(particles)) rebuild_neighbours();
-  const long long pair_count = static_cast<long long>(neighbours.pairs.size());
-  pair_results.resize(neighbours.pairs.size());
-  const double dt = time_step;
-  const double mu = law.friction_coefficient();
-#pragma omp parallel for schedule(static)
-  for (long long p = 0; p < pair_count; ++p) {
-    const PairState& pair = neighbours.pairs[p];
-    const Vector3& xi = particles.position[pair.first];
-    const Vector3& xj = particles.position[pair.second];
-    const double reach = particles.radius[pair.first] + particles.radius[pair.second];
-    if (!pair.touching && (xj - xi).squaredNorm() >= reach * reach) {
-      pair_results[p].touching = false;
-      continue;
-    }
-    evaluate_pair(law, mu, particles, dt, pair, pair_results[p]);
-  }
-  const long long n = static_cast<long long>(particles.size());
-#pragma omp parallel for schedule(static)
-  for (long long ii = 0; ii < n; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    Vector3 force = Vector3::Zero();
-    Vector3 torque = Vector3::Zero();
-    for (std::uint32_t e = neighbours.offset[i]; e < neighbours.offset[i + 1]; ++e) {
-      const std::uint32_t p = neighbours.entry_pair[e];
-      const PairResult& r = pair_results[p];
-      if (!r.touching) continue;
-      if (neighbours.entry_is_first[e]) {
-        force += r.force_on_first;
-        torque += r.torque_on_first;
-      } else {
-        force -= r.force_on_first;
-        torque += r.torque_on_second;
-      }
-    }
-    particles.force[i] = force;
-    particles.torque[i] = torque;
-  }
-  walls.apply(law, particles);
-  forces_valid_ = true;
-}
-
-void Scene::step() {
-  compute_forces();
+void Scene::commit_contacts() {
+  if (!commit_pending_) return;
+  commit_pending_ = false;
   const long long pair_count = static_cast<long long>(neighbours.pairs.size());
 #pragma omp parallel for schedule(static)
   for (long long p = 0; p < pair_count; ++p) {
@@ -82,6 +47,89 @@ void Scene::step() {
       pair.shear_force = r.shear_force;
     }
   }
+}
+
+void Scene::rebuild_neighbours() {
+  commit_contacts();
+  neighbours.skin = skin_fraction * particles.mean_radius();
+  neighbours.build(particles);
+}
+
+void Scene::compute_forces() {
+  if (forces_valid_) return;
+  if (neighbours.skin <= 0.0 || neighbours.needs_rebuild(particles)) rebuild_neighbours();
+  const long long pair_count = static_cast<long long>(neighbours.pairs.size());
+  pair_results.resize(neighbours.pairs.size());
+  const double dt = time_step;
+  const double mu = law.friction_coefficient();
+  // A step taken since the last evaluation left its contact states in pair_results: commit them
+  // here, pair by pair, in the same pass (each pair is read and written by one iteration only).
+  const bool commit = commit_pending_;
+  commit_pending_ = false;
+  PairState* const pairs = neighbours.pairs.data();
+  PairResult* const results = pair_results.data();
+  const Vector3* const position = particles.position.data();
+  const double* const radius = particles.radius.data();
+#pragma omp parallel for schedule(static)
+  for (long long p = 0; p < pair_count; ++p) {
+    PairState& pair = pairs[p];
+    PairResult& r = results[p];
+    if (commit) {
+      pair.touching = r.touching;
+      if (r.touching) {
+        pair.normal = r.normal;
+        pair.shear_force = r.shear_force;
+      }
+    }
+    const double* xi = position[pair.first].data();
+    const double* xj = position[pair.second].data();
+    const double b[3] = {xj[0] - xi[0], xj[1] - xi[1], xj[2] - xi[2]};
+    const double distance2 = (b[0] * b[0] + b[1] * b[1]) + b[2] * b[2];
+    const double reach = radius[pair.first] + radius[pair.second];
+    if (!pair.touching && distance2 >= reach * reach) {
+      // Keep "not touching => all forces zero" for every slot, so the reduction needs no test.
+      if (r.touching) r = PairResult{};
+      continue;
+    }
+    detail::evaluate_pair_at(law, mu, particles, dt, pair, b, distance2, r);
+  }
+  const long long n = static_cast<long long>(particles.size());
+  const std::uint32_t* const offset = neighbours.offset.data();
+  const std::uint32_t* const entry_pair = neighbours.entry_pair.data();
+  const std::uint8_t* const entry_is_first = neighbours.entry_is_first.data();
+  Vector3* const force_out = particles.force.data();
+  Vector3* const torque_out = particles.torque.data();
+#pragma omp parallel for schedule(static)
+  for (long long ii = 0; ii < n; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    // Slots of pairs that are not touching hold exact zeros: adding +-0 to a sum that starts at +0
+    // changes no bit, so this equals skipping them (same order, same sums).
+    double f0 = 0.0, f1 = 0.0, f2 = 0.0, t0 = 0.0, t1 = 0.0, t2 = 0.0;
+    for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e) {
+      const PairResult& r = results[entry_pair[e]];
+      const bool first = entry_is_first[e] != 0;
+      const double* f = r.force_on_first.data();
+      const double* t = first ? r.torque_on_first.data() : r.torque_on_second.data();
+      // a - b == a + (-b) exactly.
+      const double sign = first ? 1.0 : -1.0;
+      f0 += sign * f[0];
+      f1 += sign * f[1];
+      f2 += sign * f[2];
+      t0 += t[0];
+      t1 += t[1];
+      t2 += t[2];
+    }
+    force_out[i] = Vector3(f0, f1, f2);
+    torque_out[i] = Vector3(t0, t1, t2);
+  }
+  walls.apply(law, particles);
+  forces_valid_ = true;
+}
+
+void Scene::step() {
+  compute_forces();
+  // The new contact states are committed by the next evaluation (see contact_state()).
+  commit_pending_ = true;
   integrator.step(particles, time_step);
   walls.move(time_step);
   forces_valid_ = false;

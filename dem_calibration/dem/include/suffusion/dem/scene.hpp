@@ -53,9 +53,15 @@ class Scene {
   // Removes particles (indices into the current arrays), adds their mass to the extracted mass.
   void remove_particles(const std::vector<std::size_t>& indices);
   void rebuild_neighbours();
+  // The committed contact state of pair p. step() commits lazily: the new states stay in
+  // pair_results and are copied into neighbours.pairs by the next force evaluation (in the same
+  // pass over the pairs) or before the neighbour list is rebuilt; until then, read the state here.
+  PairState contact_state(std::size_t p) const;
 
  private:
+  void commit_contacts();  // copies pending contact states into neighbours.pairs (if any)
   bool forces_valid_ = false;
+  bool commit_pending_ = false;
 };
 
 }  // namespace suffusion::dem
