@@ -295,7 +295,7 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
 }
 
 bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
-                              bool want_jacobian, Evaluation &out) const
+                              bool want_jacobian, Evaluation &out, double residual_bound) const
 {
   const double l = parameters_.branch_length;
   const double c = step.scale;
@@ -347,12 +347,11 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   // ∂Δ/∂a (how tan Φ_p(p') couples in) and ∂Δ/∂e (for the tangent).
   Eigen::Array<double, padded_planes, 3> flow_weights;
   flow_weights.col(0) = weight_over_length * d_sliding;
-  if (!want_jacobian)
-  {
-    out.residual =
-      elastic_strain + spread_flow.matrix().transpose() * flow_weights.col(0).matrix() - step.target;
+  out.residual = elastic_strain + spread_flow.matrix().transpose() * flow_weights.col(0).matrix() - step.target;
+  // A line-search trial whose residual does not decrease is rejected by the caller: its
+  // Jacobian, the costly part, is never used.
+  if (!want_jacobian || !(out.residual.norm() < residual_bound))
     return true;
-  }
 
   // On the first iteration a plane that sits on its hardening curve is taken as loading, so
   // that the first Newton step is a tangent predictor instead of an elastic overshoot.
@@ -400,7 +399,6 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   flow_weights.col(2) = active * weight_over_length * (log_derivative * required + d_sliding_d_friction * da_de);
   const Eigen::Matrix<double, 6, 3> flow_sums =
     spread_flow.matrix().transpose().lazyProduct(flow_weights.matrix());
-  out.residual = elastic_strain + flow_sums.col(0) - step.target;
   out.residual_void_ratio = log_derivative * elastic_strain + flow_sums.col(2);
   out.jacobian += flow_sums.col(1) * ((da_dp / 3.0) * voigt_identity).transpose();
   return true;
@@ -504,8 +502,9 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     bool accepted = false;
     for (int halving = 0; halving < 30; ++halving)
     {
-      if (evaluate(stress + step * correction, context, false, true, *trial) &&
-          (trial->residual.norm() < (1 - 1e-4 * step) * residual_norm || halving >= 6))
+      const double bound = halving >= 6 ? HUGE_VAL : (1 - 1e-4 * step) * residual_norm;
+      if (evaluate(stress + step * correction, context, false, true, *trial, bound) &&
+          trial->residual.norm() < bound)
       {
         accepted = true;
         break;

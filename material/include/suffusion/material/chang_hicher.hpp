@@ -22,6 +22,7 @@
 #include <Eigen/LU>
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 namespace suffusion::material
@@ -129,8 +130,9 @@ private:
   void prepare_step(const ChangHicherState &start, const Vector6 &strain_increment,
                     double void_ratio_end, StepContext &step) const;
   /// Residual (and Jacobian) of the step equations at a trial stress; false if inadmissible.
+  /// The Jacobian is skipped when the residual norm is not below `residual_bound`.
   bool evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
-                bool want_jacobian, Evaluation &evaluation) const;
+                bool want_jacobian, Evaluation &evaluation, double residual_bound = HUGE_VAL) const;
   /// Newton on σ from the given start, backtracking to stay admissible; false if it stalls.
   bool solve_stress(const StepContext &context, double tolerance, Vector6 &stress,
                     Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const;
