@@ -343,11 +343,9 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   // Elastic part: linear contacts make it one precomputed matrix for all planes.
   const Vector6 elastic_strain = (c / l) * (elastic_compliance_unit_ * stress);
   const PlaneArray weight_over_length = columns_.weight / l;
-  // Σ (w/l) x_k sym(m ⊗ g) for three plane weights x: the sliding increment (the plastic strain),
-  // ∂Δ/∂a (how tan Φ_p(p') couples in) and ∂Δ/∂e (for the tangent).
-  Eigen::Array<double, padded_planes, 3> flow_weights;
-  flow_weights.col(0) = weight_over_length * d_sliding;
-  out.residual = elastic_strain + spread_flow.matrix().transpose() * flow_weights.col(0).matrix() - step.target;
+  // The plastic strain Σ (w/l) dΔ sym(m ⊗ g).
+  const PlaneArray sliding_weights = weight_over_length * d_sliding;
+  out.residual = elastic_strain + spread_flow.matrix().transpose() * sliding_weights.matrix() - step.target;
   // A line-search trial whose residual does not decrease is rejected by the caller: its
   // Jacobian, the costly part, is never used.
   if (!want_jacobian || !(out.residual.norm() < residual_bound))
@@ -395,12 +393,15 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
                      columns_.dual_products.matrix().transpose().lazyProduct(local_compliance.matrix()));
 
   const double log_derivative = force_scale_log_derivative(step.void_ratio);
-  flow_weights.col(1) = active * weight_over_length * d_sliding_d_friction;
-  flow_weights.col(2) = active * weight_over_length * (log_derivative * required + d_sliding_d_friction * da_de);
-  const Eigen::Matrix<double, 6, 3> flow_sums =
+  // Σ (w/l) x_k sym(m ⊗ g) for two more plane weights x: ∂Δ/∂a (how tan Φ_p(p') couples in)
+  // and ∂Δ/∂e (for the tangent).
+  Eigen::Array<double, padded_planes, 2> flow_weights;
+  flow_weights.col(0) = active * weight_over_length * d_sliding_d_friction;
+  flow_weights.col(1) = active * weight_over_length * (log_derivative * required + d_sliding_d_friction * da_de);
+  const Eigen::Matrix<double, 6, 2> flow_sums =
     spread_flow.matrix().transpose().lazyProduct(flow_weights.matrix());
-  out.residual_void_ratio = log_derivative * elastic_strain + flow_sums.col(2);
-  out.jacobian += flow_sums.col(1) * ((da_dp / 3.0) * voigt_identity).transpose();
+  out.residual_void_ratio = log_derivative * elastic_strain + flow_sums.col(1);
+  out.jacobian += flow_sums.col(0) * ((da_dp / 3.0) * voigt_identity).transpose();
   return true;
 }
 

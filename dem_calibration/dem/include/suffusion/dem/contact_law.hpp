@@ -50,6 +50,17 @@ void evaluate_pair(const ContactLaw& law, double friction_coefficient, const Par
                    const PairState& pair, PairResult& result);
 
 namespace detail {
+// s -= s x v, component by component in the order of Eigen's cross product (bit-identical): how
+// the shear spring follows the contact frame, once for its tilt and once for its twist.
+inline void subtract_cross(double& s0, double& s1, double& s2, double v0, double v1, double v2) {
+  const double c0 = s1 * v2 - s2 * v1;
+  const double c1 = s2 * v0 - s0 * v2;
+  const double c2 = s0 * v1 - s1 * v0;
+  s0 -= c0;
+  s1 -= c1;
+  s2 -= c2;
+}
+
 // The body of evaluate_pair, inline for the per-step pair loop. Written out per component with
 // exactly the operations (and their order) of the Eigen expressions it replaces, so the results
 // are bit-identical: branch b = x_j - x_i with squared length `distance2`, both supplied by the
@@ -81,30 +92,14 @@ inline void evaluate_pair_at(const ContactLaw& law, double friction_coefficient,
     s1 = pair.shear_force[1];
     s2 = pair.shear_force[2];
     // tilt = previous_normal x normal; shear -= shear x tilt.
-    const double t0 = p1 * n2 - p2 * n1;
-    const double t1 = p2 * n0 - p0 * n2;
-    const double t2 = p0 * n1 - p1 * n0;
-    const double c0 = s1 * t2 - s2 * t1;
-    const double c1 = s2 * t0 - s0 * t2;
-    const double c2 = s0 * t1 - s1 * t0;
-    s0 -= c0;
-    s1 -= c1;
-    s2 -= c2;
+    subtract_cross(s0, s1, s2, p1 * n2 - p2 * n1, p2 * n0 - p0 * n2, p0 * n1 - p1 * n0);
   } else {
     // Fresh contact: previous normal = normal, so the tilt is exactly zero; shear x 0 = 0 leaves +0.
     s0 = s1 = s2 = 0.0;
   }
   const double twist =
       0.5 * time_step * (((wi[0] + wj[0]) * n0 + (wi[1] + wj[1]) * n1) + (wi[2] + wj[2]) * n2);
-  {
-    const double m0 = twist * n0, m1 = twist * n1, m2 = twist * n2;
-    const double c0 = s1 * m2 - s2 * m1;
-    const double c1 = s2 * m0 - s0 * m2;
-    const double c2 = s0 * m1 - s1 * m0;
-    s0 -= c0;
-    s1 -= c1;
-    s2 -= c2;
-  }
+  subtract_cross(s0, s1, s2, twist * n0, twist * n1, twist * n2);
 
   const double branch_i = ri - 0.5 * overlap;
   const double branch_j = rj - 0.5 * overlap;
