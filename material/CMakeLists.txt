@@ -9,6 +9,10 @@ add_library(suffusion::material ALIAS suffusion_material)
 target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(suffusion_material PUBLIC SUFFUSION_VERSION="${SUFFUSION_VERSION}")
+# The per-plane loops of the integration are vectorised by the compiler only if a square root
+# need not set errno and a division that a select avoids may be evaluated anyway. Neither
+# changes a value: the law never reads errno or traps floating-point exceptions.
+target_compile_options(suffusion_material PRIVATE -fno-math-errno -fno-trapping-math)
 
 add_subdirectory(driver)
 add_subdirectory(bench)

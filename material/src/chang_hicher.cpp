@@ -388,41 +388,75 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   out.interlocking = a;
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
 
-  // All planes at once: the branches of the per-plane law (unsheared, elastic, loading) become
-  // 0/1 factors, and a masked-out plane gets finite stand-ins so that no NaN reaches a sum.
+  // All planes in one loop over plane-wise columns, which the compiler turns into packets of
+  // planes: a chain of whole-array expressions stored every intermediate to memory and spent
+  // most of an update in loads and stores. The branches of the per-plane law (unsheared,
+  // elastic, loading) are selects, and a masked-out plane gets finite stand-ins so that no NaN
+  // reaches a sum.
   LocalForces forces;
-  local_forces(c, stress, forces);
-  const PlaneArray &fn = forces.normal, &shear = forces.shear;
-  // No tension, and a plane can carry shear only while it is pressed: a plane with f_n ≤ 0 and
-  // any shear, or f_n < 0, is outside the admissible set (its neighbours must carry its share).
-  const auto sheared = shear > 0;  // r = 0 otherwise: the hyperbola asks for no sliding
-  if ((fn < 0 || (sheared && !(fn > 0))).any())
-    return false;
-  const PlaneArray sheared_mask = sheared.cast<double>();
-  // Reciprocals once: divisions were a large share of an update. Unsheared planes divide by 1.
-  const PlaneArray inverse_normal = 1.0 / one_outside(fn, sheared_mask);
-  const PlaneArray inverse_shear = 1.0 / one_outside(shear, sheared_mask);
-  PlaneArray &r = out.ratio;
-  r = shear * inverse_normal;  // 0 on unsheared planes, below a elsewhere
-  if (!(r.maxCoeff() < a))
-    return false;  // beyond the asymptote: the plane slides freely, no equilibrium
-  const PlaneArray inverse_gap = 1.0 / (a - r);
-  const PlaneArray required = shear * a * inverse_plastic_stiffness_ * inverse_gap;  // inverse of Eq. 10
-  const PlaneArray increment = required - step.sliding_start;
-  const PlaneArray d_sliding = increment.max(0.0);   // > 0 on the loading planes
-  out.sliding = required.max(step.sliding_start);  // the plane slides on only while loading
-
-  // Eq. 11 integrated by the trapezoidal rule over the step: the mean of the start and end
-  // flow directions (second order; the hyperbola itself is exact, so only this has an error).
-  PlaneVectors &direction = out.direction, flow;
-  for (int i = 0; i < 3; ++i)
+  PlaneArray inverse_normal, inverse_shear, inverse_gap, required, increment, d_sliding, checked_ratio;
+  PlaneVectors flow;
+  Eigen::Array<double, padded_planes, 6> spread_flow;
+  PlaneArray sliding_weights;
+  // The evaluation's own results go to locals first: stores through `out` might alias the
+  // law's and the step's arrays, and the compiler would not vectorise the loop.
+  PlaneArray sliding, ratio;
+  PlaneVectors direction, plastic_increment;
+  const double s0 = stress[0], s1 = stress[1], s2 = stress[2], s3 = stress[3], s4 = stress[4], s5 = stress[5];
+  const double friction_over_stiffness = a * inverse_plastic_stiffness_;
+  for (int k = 0; k < padded_planes; ++k)
   {
-    direction.col(i) = forces.shear_force.col(i) * inverse_shear;
-    flow.col(i) =
-      step.direction_weight * direction.col(i) - step.ratio_weight * r * n.col(i) + step.flow_start.col(i);
-    out.plastic_increment.col(i) = d_sliding * flow.col(i);
+    const double m0 = m(k, 0), m1 = m(k, 1), m2 = m(k, 2), n0 = n(k, 0), n1 = n(k, 1), n2 = n(k, 2);
+    const double fx = c * (s0 * m0 + s3 * m1 + s4 * m2);
+    const double fy = c * (s3 * m0 + s1 * m1 + s5 * m2);
+    const double fz = c * (s4 * m0 + s5 * m1 + s2 * m2);
+    const double fn = fx * n0 + fy * n1 + fz * n2;
+    const double tx = fx - fn * n0, ty = fy - fn * n1, tz = fz - fn * n2;
+    const double shear = std::sqrt(tx * tx + ty * ty + tz * tz);
+    forces.normal[k] = fn;
+    forces.shear[k] = shear;
+    forces.shear_force(k, 0) = tx, forces.shear_force(k, 1) = ty, forces.shear_force(k, 2) = tz;
+    // r = 0 on an unsheared plane: the hyperbola asks for no sliding. Reciprocals once (unsheared
+    // planes divide by 1): divisions were a large share of an update.
+    const bool sheared = shear > 0;
+    const double inverse_fn = 1.0 / (sheared ? fn : 1.0), inverse_t = 1.0 / (sheared ? shear : 1.0);
+    const double r = shear * inverse_fn;
+    // No tension, and a plane can carry shear only while it is pressed: a plane with f_n ≤ 0 and
+    // any shear, or f_n < 0, is outside the admissible set (its neighbours must carry its share).
+    const bool inadmissible = (fn < 0) | (sheared & !(fn > 0));
+    checked_ratio[k] = inadmissible ? HUGE_VAL : r;
+    const double gap_inverse = 1.0 / (a - r);
+    const double plane_required = shear * friction_over_stiffness * gap_inverse;  // inverse of Eq. 10
+    const double plane_increment = plane_required - step.sliding_start[k];
+    const double plane_d_sliding = plane_increment > 0 ? plane_increment : 0.0;  // > 0 on the loading planes
+    sliding[k] = plane_increment > 0 ? plane_required : step.sliding_start[k];  // slides on only while loading
+    ratio[k] = r;
+    inverse_normal[k] = inverse_fn, inverse_shear[k] = inverse_t, inverse_gap[k] = gap_inverse;
+    required[k] = plane_required, increment[k] = plane_increment, d_sliding[k] = plane_d_sliding;
+
+    // Eq. 11 integrated by the trapezoidal rule over the step: the mean of the start and end
+    // flow directions (second order; the hyperbola itself is exact, so only this has an error).
+    const double dx = tx * inverse_t, dy = ty * inverse_t, dz = tz * inverse_t;
+    direction(k, 0) = dx, direction(k, 1) = dy, direction(k, 2) = dz;
+    const double rn = step.ratio_weight[k] * r, dw = step.direction_weight[k];
+    const double gx = dw * dx - rn * n0 + step.flow_start(k, 0);
+    const double gy = dw * dy - rn * n1 + step.flow_start(k, 1);
+    const double gz = dw * dz - rn * n2 + step.flow_start(k, 2);
+    flow(k, 0) = gx, flow(k, 1) = gy, flow(k, 2) = gz;
+    plastic_increment(k, 0) = plane_d_sliding * gx;
+    plastic_increment(k, 1) = plane_d_sliding * gy;
+    plastic_increment(k, 2) = plane_d_sliding * gz;
+    spread_flow(k, 0) = m0 * gx, spread_flow(k, 1) = m1 * gy, spread_flow(k, 2) = m2 * gz;
+    spread_flow(k, 3) = m0 * gy + m1 * gx, spread_flow(k, 4) = m0 * gz + m2 * gx, spread_flow(k, 5) = m1 * gz + m2 * gy;
+    sliding_weights[k] = columns_.weight[k] / l * plane_d_sliding;
   }
-  const Eigen::Array<double, padded_planes, 6> spread_flow = symmetric_products(m, flow);
+  if (!(checked_ratio.maxCoeff() < a))
+    return false;  // a plane in tension or beyond its asymptote: it slides freely, no equilibrium
+  out.sliding = sliding;
+  out.ratio = ratio;
+  out.direction = direction;
+  out.plastic_increment = plastic_increment;
+  const PlaneArray &fn = forces.normal, &shear = forces.shear, &r = ratio;
 
   const PlaneArray weight_over_length = columns_.weight / l;
   // Elastic part: the strain (linear contacts: one precomputed matrix for all planes) or, with
@@ -445,54 +479,56 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   else
     elastic_strain = (c / l) * (elastic_compliance_unit_ * stress);
   // The plastic strain Σ (w/l) dΔ sym(m ⊗ g).
-  const PlaneArray sliding_weights = weight_over_length * d_sliding;
   out.residual = elastic_strain + spread_flow.matrix().transpose() * sliding_weights.matrix() - step.target;
   // A line-search trial whose residual does not decrease is rejected by the caller: its
   // Jacobian, the costly part, is never used.
   if (!want_jacobian || !(out.residual.norm() < residual_bound))
     return true;
 
-  // On the first iteration a plane that sits on its hardening curve is taken as loading, so
-  // that the first Newton step is a tangent predictor instead of an elastic overshoot.
-  PlaneArray active = (increment > 0).cast<double>();
-  if (first_iteration)
-    active = (increment > 0 || (sheared && step.sliding_start > 0 && increment > -1e-10 * step.sliding_start))
-               .cast<double>();
-
   // dδ/df = g ⊗ ∂Δ/∂f + dΔ ∂g/∂f, with ∂g/∂f = α_t (I − n⊗n − t⊗t)/T − α_r n ⊗ ∂r/∂f; per plane
-  // the 3×3 matrix M = (w c/l) dδ/df, which maps to Pᵀ M P in Voigt space.
-  const PlaneArray hyperbola_slope = inverse_plastic_stiffness_ * inverse_gap;  // 1/(k_p (a − r))
-  const PlaneArray slope_ratio = a * a * fn * hyperbola_slope * inverse_gap;
-  const PlaneArray slope_normal = r * a * hyperbola_slope;
-  const PlaneArray d_sliding_d_friction = -shear * r * hyperbola_slope * inverse_gap;
-  PlaneVectors ratio_gradient, d_sliding_d_force;  // ∂r/∂f and ∂Δ/∂f
-  for (int j = 0; j < 3; ++j)
-  {
-    ratio_gradient.col(j) = (direction.col(j) - r * n.col(j)) * inverse_normal;
-    d_sliding_d_force.col(j) = slope_ratio * ratio_gradient.col(j) + slope_normal * n.col(j);
-  }
-  const PlaneArray scale = columns_.weight * (c / l);
-  const PlaneArray beta = scale * d_sliding * step.direction_weight * inverse_shear;
-  const PlaneArray gamma = scale * d_sliding * step.ratio_weight;
-  // M = (w c/l) g ⊗ ∂Δ/∂f − β t ⊗ t − n ⊗ (β n + γ ∂r/∂f) + β I: three rank-one terms.
-  PlaneVectors scaled_flow, scaled_direction, normal_partner;
-  for (int i = 0; i < 3; ++i)
-  {
-    scaled_flow.col(i) = active * scale * flow.col(i);
-    scaled_direction.col(i) = beta * direction.col(i);
-    normal_partner.col(i) = beta * n.col(i) + gamma * ratio_gradient.col(i);
-  }
+  // the 3×3 matrix M = (w c/l) dδ/df = (w c/l) g ⊗ ∂Δ/∂f − β t ⊗ t − n ⊗ (β n + γ ∂r/∂f) + β I,
+  // which maps to Pᵀ M P in Voigt space. Again one loop over the planes.
   Eigen::Array<double, padded_planes, 9> local_compliance;  // M_ij in column 3i + j
-  for (int i = 0; i < 3; ++i)
+  // Σ (w/l) x_k sym(m ⊗ g) for two more plane weights x: ∂Δ/∂a (how tan Φ_p(p') couples in)
+  // and ∂Δ/∂e (for the tangent).
+  Eigen::Array<double, padded_planes, 2> flow_weights;
+  const double log_derivative = force_scale_log_derivative(step.void_ratio);
+  for (int k = 0; k < padded_planes; ++k)
+  {
+    // On the first iteration a plane that sits on its hardening curve is taken as loading, so
+    // that the first Newton step is a tangent predictor instead of an elastic overshoot.
+    const bool on_curve = (shear[k] > 0) & (step.sliding_start[k] > 0) & (increment[k] > -1e-10 * step.sliding_start[k]);
+    const double active = (increment[k] > 0) | (first_iteration & on_curve) ? 1.0 : 0.0;
+    const double hyperbola_slope = inverse_plastic_stiffness_ * inverse_gap[k];  // 1/(k_p (a − r))
+    const double slope_ratio = a * a * fn[k] * hyperbola_slope * inverse_gap[k];
+    const double slope_normal = r[k] * a * hyperbola_slope;
+    const double d_sliding_d_friction = -shear[k] * r[k] * hyperbola_slope * inverse_gap[k];
+    const double n_k[3] = {n(k, 0), n(k, 1), n(k, 2)};
+    const double t_k[3] = {direction(k, 0), direction(k, 1), direction(k, 2)};
+    double ratio_gradient[3], d_sliding_d_force[3];  // ∂r/∂f and ∂Δ/∂f
     for (int j = 0; j < 3; ++j)
-      local_compliance.col(3 * i + j) = scaled_flow.col(i) * d_sliding_d_force.col(j) -
-                                        scaled_direction.col(i) * direction.col(j) - n.col(i) * normal_partner.col(j);
-  for (int i = 0; i < 3; ++i)
-    local_compliance.col(4 * i) += beta;
+    {
+      ratio_gradient[j] = (t_k[j] - r[k] * n_k[j]) * inverse_normal[k];
+      d_sliding_d_force[j] = slope_ratio * ratio_gradient[j] + slope_normal * n_k[j];
+    }
+    const double scale = columns_.weight[k] * (c / l);
+    const double beta = scale * d_sliding[k] * step.direction_weight[k] * inverse_shear[k];
+    const double gamma = scale * d_sliding[k] * step.ratio_weight[k];
+    for (int i = 0; i < 3; ++i)
+    {
+      const double scaled_flow = active * scale * flow(k, i), scaled_direction = beta * t_k[i];
+      for (int j = 0; j < 3; ++j)
+        local_compliance(k, 3 * i + j) = scaled_flow * d_sliding_d_force[j] - scaled_direction * t_k[j] -
+                                         n_k[i] * (beta * n_k[j] + gamma * ratio_gradient[j]) + (i == j ? beta : 0.0);
+    }
+    flow_weights(k, 0) = active * weight_over_length[k] * d_sliding_d_friction;
+    flow_weights(k, 1) = active * weight_over_length[k] * (log_derivative * required[k] + d_sliding_d_friction * da_de);
+  }
   Vector6 elastic_void_ratio_derivative;  // ∂(elastic part)/∂e at fixed σ, over d ln c/de
   if (hertz_mindlin_)
   {
     // (w c/l) ∂u/∂f = (w c/l)[s̄ I + (1/k_n − s̄) n ⊗ n + ½ d(1/k_t)/df_n Δf_t ⊗ n].
+    const PlaneArray scale = columns_.weight * (c / l);
     const PlaneArray half_shear_slope = 0.5 * normal_compliance.slope / parameters_.kt_over_kn;
     PlaneVectors elastic_partner, force_response;  // rows of the n-column term; (∂u/∂f) f
     for (int i = 0; i < 3; ++i)
@@ -521,12 +557,6 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   add_spread_moments(out.jacobian,
                      columns_.dual_products.matrix().transpose().lazyProduct(local_compliance.matrix()));
 
-  const double log_derivative = force_scale_log_derivative(step.void_ratio);
-  // Σ (w/l) x_k sym(m ⊗ g) for two more plane weights x: ∂Δ/∂a (how tan Φ_p(p') couples in)
-  // and ∂Δ/∂e (for the tangent).
-  Eigen::Array<double, padded_planes, 2> flow_weights;
-  flow_weights.col(0) = active * weight_over_length * d_sliding_d_friction;
-  flow_weights.col(1) = active * weight_over_length * (log_derivative * required + d_sliding_d_friction * da_de);
   const Eigen::Matrix<double, 6, 2> flow_sums =
     spread_flow.matrix().transpose().lazyProduct(flow_weights.matrix());
   out.residual_void_ratio = log_derivative * elastic_void_ratio_derivative + flow_sums.col(1);
