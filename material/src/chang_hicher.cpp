@@ -616,10 +616,10 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
 }
 
 bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, bool want_tangent,
-                                  Vector6 &stress, Evaluation &evaluation,
+                                  bool from_start, Vector6 &stress, Evaluation &evaluation,
                                   Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const
 {
-  if (!evaluate(stress, context, true, true, evaluation))
+  if (!evaluate(stress, context, from_start, true, evaluation))
     return false;
   // The iterate and the trial alternate between two buffers (an Evaluation is a few kB); the
   // caller's gets the converged one.
@@ -719,10 +719,25 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   const double newton_tolerance = std::min(1e-10, 1e-3 * tolerance);
 
   Evaluation evaluation;
-  Vector6 stress = start.stress;
+  Vector6 stress;
   Eigen::PartialPivLU<Matrix6> lu;
-  bool converged = solve_stress(context, newton_tolerance, tangent != nullptr, stress, evaluation, lu,
-                                report.newton_iterations);
+  bool converged = false;
+  if (!start.tangent.isZero(0))
+  {
+    // The last step's tangent predicts this one; where its prediction is inadmissible or Newton
+    // does not converge from it (a reversal towards a plane's asymptote), the start stress is
+    // the safer guess.
+    stress = start.stress + start.tangent * strain_increment;
+    converged = solve_stress(context, newton_tolerance, tangent != nullptr, false, stress, evaluation, lu,
+                             report.newton_iterations);
+  }
+  if (!converged)
+  {
+    stress = start.stress;
+    int more = 0;
+    converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
+    report.newton_iterations += more;
+  }
   const double volume_strain = volumetric_strain(strain_increment);
   const double start_mean = mean_stress(start.stress);
   // The end mean stress of an isotropic elastic response to the step's volume strain.
@@ -735,7 +750,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     // isotropic compression of the start is admissible and a better start for Newton.
     stress = start.stress + (isotropic_end - start_mean) * voigt_identity;
     int more = 0;
-    converged = solve_stress(context, newton_tolerance, tangent != nullptr, stress, evaluation, lu, more);
+    converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
     report.newton_iterations += more;
   }
 
@@ -747,6 +762,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     {
       end = start;
       end.stress.setZero();
+      end.tangent.setZero();
       end.void_ratio = e;
       end.eroded_fraction = eroded_fraction_end;
       end.specific_volume = specific_volume;
@@ -781,9 +797,17 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     end.sliding[k] = evaluation.sliding[k];
     end.plastic_displacement[k] = start.plastic_displacement[k] + evaluation.plastic_increment.row(k).transpose().matrix();
   }
+  // dσ/dε = J⁻¹ (I + (1+e) ∂R/∂e ⊗ 1): the strain moves e as well as the residual. Solved by
+  // columns: Eigen's solve with a matrix right-hand side takes a generic blocked path that costs
+  // five times as much for a 6×6.
+  for (int column = 0; column < 6; ++column)
+  {
+    Vector6 right_hand_side = (1 + e) * (column < 3 ? 1.0 : 0.0) * evaluation.residual_void_ratio;
+    right_hand_side[column] += 1;
+    end.tangent.col(column) = lu.solve(right_hand_side);
+  }
   if (tangent)
-    *tangent = lu.solve(Matrix6::Identity() +
-                        (1 + e) * evaluation.residual_void_ratio * voigt_identity.transpose());
+    *tangent = end.tangent;
   return report;
 }
 
@@ -834,6 +858,7 @@ IntegrationReport ChangHicherLaw::integrate_forward_euler(const ChangHicherState
   }
   report.substeps = substeps;
   end = current;
+  end.tangent.setZero();  // the continuum tangents of the sub-steps are not kept
   return report;
 }
 

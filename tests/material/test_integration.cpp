@@ -1,5 +1,6 @@
 // The hard cases of MODEL.md: the integrator survives them, or says it cannot, never garbage.
 
+#include <algorithm>
 #include "load_tests.hpp"
 
 #include <gtest/gtest.h>
@@ -122,8 +123,15 @@ TEST(HardCases, UnloadingIsElasticAndReloadingRejoinsTheCurve)
   down.stress_controlled = {true, true, true, false, false, false};
   down.stress_end << 120e3, 100e3, 100e3, 0, 0, 0;
   ASSERT_TRUE(point.apply(down));
+  // Exactly, on every plane that carries shear. The planes that carry none in exact arithmetic
+  // (axial symmetry) keep a round-off shear of ~1e-16 |f| and a sliding of ~1e-26 (against
+  // ~1e-7 on the others), which moves with the round-off of the end stress.
+  const double largest = *std::max_element(loaded.sliding.begin(), loaded.sliding.end());
   for (int k = 0; k < law.n_planes(); ++k)
-    EXPECT_EQ(point.state().sliding[k], loaded.sliding[k]);
+    if (loaded.sliding[k] > 1e-12 * largest)
+      EXPECT_EQ(point.state().sliding[k], loaded.sliding[k]);
+    else
+      EXPECT_LE(point.state().sliding[k], 1e-12 * largest);
   // Reloading to the same stress returns to the same sliding (the hyperbola is a memory).
   ControlledStep up = down;
   up.stress_end = loaded.stress;

@@ -41,6 +41,10 @@ struct ChangHicherState
   double specific_volume = 0;
   std::array<double, max_planes> sliding{};                ///< Δ^p per plane
   std::array<Vector3, max_planes> plastic_displacement{};  ///< δ^p per plane
+  /// The consistent tangent dσ/dε of the step that ended here, zero in a virgin state. The next
+  /// step starts its Newton iteration from σ + tangent Δε, which spares it the evaluation at
+  /// the start stress that a virgin state needs.
+  Matrix6 tangent = Matrix6::Zero();
 };
 
 /// Options of one call; the defaults come from the card.
@@ -148,8 +152,11 @@ private:
                 bool want_jacobian, Evaluation &evaluation, double residual_bound = HUGE_VAL) const;
   /// Newton on σ from the given start, backtracking to stay admissible; false if it stalls.
   /// With want_tangent the converged evaluation carries its own Jacobian (and `lu` its factors).
-  bool solve_stress(const StepContext &context, double tolerance, bool want_tangent, Vector6 &stress,
-                    Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const;
+  /// `from_start` says that the iteration starts at the start stress, where the planes that sit
+  /// on their hardening curves are taken as loading so that the first step is a tangent predictor.
+  bool solve_stress(const StepContext &context, double tolerance, bool want_tangent, bool from_start,
+                    Vector6 &stress, Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu,
+                    int &iterations) const;
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;
