@@ -119,7 +119,7 @@ private:
     PlaneArray normal, shear;
     PlaneVectors shear_force;
   };
-  void local_forces(double scale, const Vector6 &stress, LocalForces &forces) const;
+  LocalForces local_forces(double scale, const Vector6 &stress) const;
 
   /// Hertz–Mindlin normal contacts at normal forces f_n: the compliance 1/k_n(f_n), the
   /// hyperelastic normal displacement ∫ df_n / k_n and d(1/k_n)/df_n, per plane.
