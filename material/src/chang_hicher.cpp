@@ -391,7 +391,6 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
     const double start_share_direction = sheared ? 0.5 : 0.0, start_share_ratio = loaded ? 0.5 : 0.0;
     direction_weight[k] = 1.0 - start_share_direction;
     ratio_weight[k] = 1.0 - start_share_ratio;
-    // Selected numerators over safe denominators: the form that vectorises.
     const double ratio_start = (sheared ? shear : 0.0) / (sheared ? fn : 1.0);
     const double start_direction_share = (sheared ? 0.5 : 0.0) / (sheared ? shear : 1.0);  // (1 − α_t) / T
     const double normal_share = tan_phi_0_ - start_share_ratio * ratio_start;
@@ -891,12 +890,27 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
                                                        ChangHicherState &end, Matrix6 *tangent,
                                                        const IntegrationOptions &options) const
 {
+  // Most increments need no sub-step: the whole one is tried straight into `end`, which spares
+  // the copies of the state (2 kB) that sub-stepping needs.
+  const IntegrationReport whole = integrate(start, strain_increment, eroded_fraction_end, end, tangent, options);
+  if (whole.status != IntegrationStatus::needs_smaller_step)
+  {
+    IntegrationReport report = whole;
+    report.substeps = whole.status == IntegrationStatus::ok ? 1 : 0;
+    return report;
+  }
   IntegrationReport total;
   total.substeps = 0;
+  total.newton_iterations = whole.newton_iterations;
   const double tolerance = options.tolerance > 0 ? options.tolerance : parameters_.tolerance;
   const double smallest = 1.0 / std::max(options.max_substeps, 1);
+  double done = 0, fraction = whole.suggested_step_factor;
+  if (fraction < smallest)
+  {
+    total.status = IntegrationStatus::failed;
+    return total;
+  }
   ChangHicherState current = start, next;
-  double done = 0, fraction = 1;
   while (done < 1)
   {
     fraction = std::min(fraction, 1 - done);
