@@ -663,20 +663,26 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     if (size <= final_correction)
     {
       // Newton converges quadratically: after a correction this small the error is of its
-      // square, far below the tolerance. Apply it and refresh the state. A tangent needs the
-      // Jacobian there unless the correction is tiny: the previous iterate's errs by the
-      // correction's relative size times the compliance's sensitivity, which near an asymptote
-      // (compliance ∝ 1/(a − r)²) is large, ~1e2 at the mobilisations the tests reach. Below
-      // 1e-8 the tangent then errs by ~1e-6, a tenth of what the tests allow (measured: the
-      // finite-difference comparisons moved by < 1e-8), and a step of the usual size (a
-      // strain increment of 1e-5) saves a third of its cost.
-      const bool fresh_jacobian = want_tangent && size > 1e-8;
-      if (evaluate(stress + correction, context, false, fresh_jacobian, *trial))
+      // square, far below the tolerance. Apply it and refresh the state, unless the correction
+      // is tiny (below 1e-8 of the stress): then the iterate's per-plane history and Jacobian
+      // are kept, which differ from those at the corrected stress by the correction times the
+      // compliance's sensitivity (∝ 1/(a − r), ~1e2 at the mobilisations the tests reach), so
+      // by ≲ 1e-6 of the tangent (a tenth of what the tests allow; measured: the
+      // finite-difference comparisons moved by < 1e-8) and of the step's sliding increments.
+      // A step of the usual size (a strain increment of 1e-5) ends this way and saves a third
+      // evaluation. Above 1e-8 a tangent needs the Jacobian at the corrected stress: near an
+      // asymptote (compliance ∝ 1/(a − r)²) the iterate's errs by 3e-5 (measured).
+      if (size <= 1e-8)
       {
         stress += correction;
-        if (fresh_jacobian)
+        return converged();
+      }
+      if (evaluate(stress + correction, context, false, want_tangent, *trial))
+      {
+        stress += correction;
+        if (want_tangent)
           lu.compute(trial->jacobian);
-        else  // the previous iterate's factors and e-coupling serve the error estimate and tangent
+        else  // the previous iterate's factors and e-coupling serve the error estimate
           trial->residual_void_ratio = current->residual_void_ratio;
         current = trial;
         return converged();

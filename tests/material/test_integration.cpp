@@ -1,10 +1,10 @@
 // The hard cases of MODEL.md: the integrator survives them, or says it cannot, never garbage.
 
-#include <algorithm>
 #include "load_tests.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <thread>
 
@@ -261,4 +261,43 @@ TEST(Integration, ManyPointsOnManyThreadsGiveTheSerialResults)
     thread.join();
   for (int p = 0; p < points; ++p)
     EXPECT_EQ(serial[p], threaded[p]) << "point " << p;
+}
+
+TEST(Integration, TheStoredTangentOnlyPredicts)
+{
+  // A step starts Newton from σ + D Δε with the tangent D kept in the state. The prediction must
+  // change the end state only within the Newton tolerance, whatever it is: the tangent of the
+  // last step, none (a virgin state), a stiff one whose prediction is inadmissible (every plane
+  // beyond its asymptote) or one that points the wrong way.
+  const ChangHicherLaw law(seed);
+  const ChangHicherState loaded = loaded_to(law, 0.7);
+  ASSERT_FALSE(loaded.tangent.isZero(0));
+  // Generic, with every shear: along a zero shear the planes that carry none switch on, the
+  // tangent is one-sided there and which side Newton lands on depends on where it started.
+  const Vector6 increment = (Vector6() << 1e-5, -3e-6, -4e-6, 1.5e-6, -1e-6, 0.5e-6).finished();
+  ChangHicherState reference_start = loaded, reference;
+  reference_start.tangent.setZero();
+  Matrix6 reference_tangent;
+  ASSERT_EQ(law.integrate(reference_start, increment, 0.0, reference, &reference_tangent).status, IntegrationStatus::ok);
+  // The end state keeps the tangent it returned.
+  EXPECT_EQ(reference.tangent, reference_tangent);
+  const Matrix6 elastic = law.elastic_tangent(loaded.stress, loaded.void_ratio);
+  for (const Matrix6 &predictor : {loaded.tangent, Matrix6(100 * elastic), Matrix6(-elastic)})
+  {
+    ChangHicherState start = loaded, end;
+    start.tangent = predictor;
+    Matrix6 tangent;
+    ASSERT_EQ(law.integrate(start, increment, 0.0, end, &tangent).status, IntegrationStatus::ok);
+    EXPECT_LT((end.stress - reference.stress).norm(), 1e-9 * reference.stress.norm());
+    EXPECT_LT((tangent - reference_tangent).norm(), 1e-6 * reference_tangent.norm());
+    // The history is that of the last iterate when the final correction is below 1e-8 of the
+    // stress, so it depends on the path by that much times the sensitivity of the sliding to
+    // the stress, a/(a − r) ≈ 10 on the most mobilised planes (measured: 2.1e-8 of the largest
+    // sliding). Its effect on the next step's stress is ~1e-8, a hundredth of the tolerance.
+    const double largest = *std::max_element(reference.sliding.begin(), reference.sliding.end());
+    double worst = 0;
+    for (int k = 0; k < law.n_planes(); ++k)
+      worst = std::max(worst, std::abs(end.sliding[k] - reference.sliding[k]) / largest);
+    EXPECT_LT(worst, 1e-7);
+  }
 }
