@@ -25,20 +25,20 @@ Eigen::Matrix<double, 3, 6> spread_matrix(const Vector3 &m)
 
 const Vector6 voigt_identity = (Vector6() << 1, 1, 1, 0, 0, 0).finished();
 
-/// The contact force on one plane of dual m and normal n at a stress s: f = c s m, its normal
-/// part f_n = f·n, the tangential vector f − f_n n and its magnitude T. The per-plane loops
-/// inline it, and the compiler turns them into packets of planes.
+/// The contact force on one plane of dual m and normal n at a stress s: f = c s m (the caller
+/// passes c s, scaled once for all planes), its normal part f_n = f·n, the tangential vector
+/// f − f_n n and its magnitude T. The per-plane loops inline it, and the compiler turns them
+/// into packets of planes.
 struct PlaneForce
 {
   double normal, x, y, z, shear;
 };
 
-inline PlaneForce plane_force(const Vector6 &s, double c, double m0, double m1, double m2, double n0,
-                              double n1, double n2)
+inline PlaneForce plane_force(const Vector6 &cs, double m0, double m1, double m2, double n0, double n1, double n2)
 {
-  const double fx = c * (s[0] * m0 + s[3] * m1 + s[4] * m2);
-  const double fy = c * (s[3] * m0 + s[1] * m1 + s[5] * m2);
-  const double fz = c * (s[4] * m0 + s[5] * m1 + s[2] * m2);
+  const double fx = cs[0] * m0 + cs[3] * m1 + cs[4] * m2;
+  const double fy = cs[3] * m0 + cs[1] * m1 + cs[5] * m2;
+  const double fz = cs[4] * m0 + cs[5] * m1 + cs[2] * m2;
   const double fn = fx * n0 + fy * n1 + fz * n2;
   const double tx = fx - fn * n0, ty = fy - fn * n1, tz = fz - fn * n2;
   return {fn, tx, ty, tz, std::sqrt(tx * tx + ty * ty + tz * tz)};
@@ -214,9 +214,10 @@ ChangHicherLaw::LocalForces ChangHicherLaw::local_forces(double scale, const Vec
   // Filled as a local and returned as a copy: the compiler cannot tell the caller's object from
   // the law's arrays and would not vectorise the loop.
   LocalForces forces;
+  const Vector6 scaled_stress = scale * stress;
   for (int k = 0; k < padded_planes; ++k)
   {
-    const PlaneForce f = plane_force(stress, scale, m(k, 0), m(k, 1), m(k, 2), n(k, 0), n(k, 1), n(k, 2));
+    const PlaneForce f = plane_force(scaled_stress, m(k, 0), m(k, 1), m(k, 2), n(k, 0), n(k, 1), n(k, 2));
     forces.normal[k] = f.normal, forces.shear[k] = f.shear;
     forces.shear_force(k, 0) = f.x, forces.shear_force(k, 1) = f.y, forces.shear_force(k, 2) = f.z;
   }
@@ -431,10 +432,11 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   PlaneArray sliding, ratio;
   PlaneVectors direction, plastic_increment;
   const double friction_over_stiffness = a * inverse_plastic_stiffness_;
+  const Vector6 scaled_stress = c * stress;
   for (int k = 0; k < padded_planes; ++k)
   {
     const double m0 = m(k, 0), m1 = m(k, 1), m2 = m(k, 2), n0 = n(k, 0), n1 = n(k, 1), n2 = n(k, 2);
-    const PlaneForce f = plane_force(stress, c, m0, m1, m2, n0, n1, n2);
+    const PlaneForce f = plane_force(scaled_stress, m0, m1, m2, n0, n1, n2);
     const double fn = f.normal, tx = f.x, ty = f.y, tz = f.z, shear = f.shear;
     forces.normal[k] = fn;
     forces.shear[k] = shear;
@@ -600,11 +602,12 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
   const double a_middle = interlocking_friction(0.5 * (start.void_ratio + step.void_ratio), mean_stress(middle));
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
   PlaneVectors weighted_error;  // (4/3)(w/l)(A1 − A2) per plane, zero where the plane did not slide
+  const Vector6 scaled_middle = c_middle * middle;
   for (int k = 0; k < padded_planes; ++k)
   {
     // The flow direction g = t + (tanΦ_0 − r) n at the end (from the evaluation) and the middle.
     const double n_k[3] = {n(k, 0), n(k, 1), n(k, 2)};
-    const PlaneForce f = plane_force(middle, c_middle, m(k, 0), m(k, 1), m(k, 2), n_k[0], n_k[1], n_k[2]);
+    const PlaneForce f = plane_force(scaled_middle, m(k, 0), m(k, 1), m(k, 2), n_k[0], n_k[1], n_k[2]);
     const bool pressed = f.normal > 0, sheared = f.shear > 0;
     const double ratio_middle = (pressed ? f.shear : 0.0) / (pressed ? f.normal : 1.0);
     const double inverse_shear_middle = (sheared ? 1.0 : 0.0) / (sheared ? f.shear : 1.0);
