@@ -637,7 +637,7 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
   return symmetric_products(m, weighted_error).colwise().sum().matrix().transpose();
 }
 
-bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, bool want_tangent,
+bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolerances &tolerance, bool want_tangent,
                                   bool from_start, Vector6 &stress, Evaluation &evaluation,
                                   Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const
 {
@@ -653,7 +653,7 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     return true;
   };
   constexpr int max_iterations = 30;
-  const double final_correction = std::sqrt(tolerance);  // its square is the tolerance
+  const double final_correction = std::sqrt(tolerance.converged);  // its square is the tolerance
   for (iterations = 1; iterations <= max_iterations; ++iterations)
   {
     lu.compute(current->jacobian);
@@ -661,21 +661,22 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, double tolerance, 
     if (!correction.allFinite())
       return false;
     const double size = correction.cwiseAbs().maxCoeff() / std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor);
-    if (size <= tolerance)
+    if (size <= tolerance.converged)
       return converged();
     if (size <= final_correction)
     {
       // Newton converges quadratically: after a correction this small the error is of its
       // square, far below the tolerance. Apply it and refresh the state, unless the correction
-      // is tiny (below 1e-8 of the stress): then the iterate's per-plane history and Jacobian
-      // are kept, which differ from those at the corrected stress by the correction times the
-      // compliance's sensitivity (∝ 1/(a − r), ~1e2 at the mobilisations the tests reach), so
-      // by ≲ 1e-6 of the tangent (a tenth of what the tests allow; measured: the
-      // finite-difference comparisons moved by < 1e-8) and of the step's sliding increments.
-      // A step of the usual size (a strain increment of 1e-5) ends this way and saves a third
-      // evaluation. Above 1e-8 a tangent needs the Jacobian at the corrected stress: near an
-      // asymptote (compliance ∝ 1/(a − r)²) the iterate's errs by 3e-5 (measured).
-      if (size <= 1e-8)
+      // is tiny (`keep_iterate`, 1e-8 of the stress at the default tolerance): then the
+      // iterate's per-plane history and Jacobian are kept. They differ from those at the
+      // corrected stress by the correction times the compliance's sensitivity (∝ 1/(a − r),
+      // ~1e2 at the mobilisations the tests reach): ≲ 1e-6 of the tangent, a tenth of what
+      // the tests allow (measured: the finite-difference comparisons moved by < 1e-8), and
+      // 2e-8 of the largest sliding. A step of the usual size (a strain increment of 1e-5)
+      // ends this way and saves a third evaluation. Above it, a tangent needs the Jacobian at
+      // the corrected stress: near an asymptote (compliance ∝ 1/(a − r)²) the iterate's errs
+      // by 3e-5 (measured).
+      if (size <= tolerance.keep_iterate)
       {
         stress += correction;
         return converged();
@@ -747,7 +748,10 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   }
   StepContext context;
   prepare_step(start, strain_increment, e, context);
-  const double newton_tolerance = std::min(1e-10, 1e-3 * tolerance);
+  // Newton solves the stress far below the step's tolerance (the tangent is that of the
+  // solved equations); the iterate's history is kept after a last correction below a
+  // hundredth of the tolerance (at most 1e-8), so that it adds ~1 % to the step's error.
+  const NewtonTolerances newton_tolerance{std::min(1e-10, 1e-3 * tolerance), std::min(1e-8, 1e-2 * tolerance)};
 
   Evaluation evaluation;
   Vector6 stress;

@@ -152,9 +152,16 @@ private:
                 bool want_jacobian, Evaluation &evaluation, double residual_bound = HUGE_VAL) const;
   /// Newton on σ from the given start, backtracking to stay admissible; false if it stalls.
   /// With want_tangent the converged evaluation carries its own Jacobian (and `lu` its factors).
+  /// When Newton stops, as relative stress corrections: below `converged` it has; after a
+  /// correction below √converged (quadratic convergence) it applies that one and stops; below
+  /// `keep_iterate` it keeps the iterate's history and Jacobian instead of evaluating again.
+  struct NewtonTolerances
+  {
+    double converged, keep_iterate;
+  };
   /// `from_start` says that the iteration starts at the start stress, where the planes that sit
   /// on their hardening curves are taken as loading so that the first step is a tangent predictor.
-  bool solve_stress(const StepContext &context, double tolerance, bool want_tangent, bool from_start,
+  bool solve_stress(const StepContext &context, const NewtonTolerances &tolerance, bool want_tangent, bool from_start,
                     Vector6 &stress, Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu,
                     int &iterations) const;
   /// Local error of the step's flow integration, as a strain.
