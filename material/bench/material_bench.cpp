@@ -149,11 +149,11 @@ int main()
   std::printf("### Increment size (same direction, 2x37, tolerance 1e-6)\n\n");
   std::printf("| axial increment | tolerance | sub-steps | Newton its | us/update | stress error |\n");
   std::printf("|---|---|---|---|---|---|\n");
-  for (const double scale : {1e-2, 1e-1, 1.0, 3.0})
+  for (const double scale : {1e-2, 1e-1, 0.15, 0.2, 0.3, 1.0, 3.0})
   {
     const Vector6 scaled = scale * increment;
     char label[32];
-    std::snprintf(label, sizeof label, "%.0e", scaled[0]);
+    std::snprintf(label, sizeof label, "%.1e", scaled[0]);
     print_update_row(label, law, start, scaled, 1e-6, reference_end(law, start, scaled).stress, nullptr);
   }
   std::printf("\n");
