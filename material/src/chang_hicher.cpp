@@ -654,16 +654,20 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolera
   };
   constexpr int max_iterations = 30;
   const double final_correction = std::sqrt(tolerance.converged);  // its square is the tolerance
+  bool chord = false;  // the current iterate has no Jacobian: its correction uses the last factors
   for (iterations = 1; iterations <= max_iterations; ++iterations)
   {
-    lu.compute(current->jacobian);
+    if (!chord)
+      lu.compute(current->jacobian);
     const Vector6 correction = -lu.solve(current->residual);
     if (!correction.allFinite())
       return false;
     const double size = correction.cwiseAbs().maxCoeff() / std::max(stress.cwiseAbs().maxCoeff(), parameters_.p_floor);
-    if (size <= tolerance.converged)
+    // A chord correction converges linearly and its iterate has no Jacobian for the tangent:
+    // it never ends the iteration.
+    if (size <= tolerance.converged && !chord)
       return converged();
-    if (size <= final_correction)
+    if (size <= final_correction && !chord)
     {
       // Newton converges quadratically: after a correction this small the error is of its
       // square, far below the tolerance. Apply it and refresh the state, unless the correction
@@ -696,16 +700,28 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolera
     // the residual decrease. When the full step is admissible but overshoots (the compliance
     // grows towards the asymptotes, so a tangent step from the start goes too far), the step
     // that minimises the residual interpolated linearly along the correction is tried next.
+    //
+    // The next correction will be about 4 size² (quadratic convergence; 1.5–4.6 size² measured).
+    // Where that is above `keep_iterate` the iterate after it needs a Jacobian of its own for
+    // the tangent anyway, so the trial's would serve one correction only: a chord correction
+    // with the current factors does nearly as well (it contracts by ~size × the compliance's
+    // sensitivity, ~1e-2 at 1e-4) and the trial skips its Jacobian. Above 2e-4 the chord would
+    // contract too little to finish in the same number of evaluations.
+    const bool chord_next = !chord && 4 * size * size > tolerance.keep_iterate && size <= 2e-4;
+    chord = false;
     const double residual_norm = current->residual.norm();
     double step = 1.0;
     bool accepted = false;
     for (int halving = 0; halving < 30; ++halving)
     {
       const double bound = halving >= 6 ? HUGE_VAL : (1 - 1e-4 * step) * residual_norm;
-      const bool admissible = evaluate(stress + step * correction, context, false, true, *trial, bound);
+      const bool full_step = halving == 0;
+      const bool admissible =
+        evaluate(stress + step * correction, context, false, !(chord_next && full_step), *trial, bound);
       if (admissible && trial->residual.norm() < bound)
       {
         accepted = true;
+        chord = chord_next && full_step;
         break;
       }
       const Vector6 change = admissible ? Vector6(trial->residual - current->residual) : Vector6::Zero();
