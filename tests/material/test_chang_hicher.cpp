@@ -106,6 +106,31 @@ TEST(ChangHicher, ConsistentTangentIncludesErosion)
   EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-5);
 }
 
+TEST(ChangHicher, ConsistentTangentAlongTheTriaxialAndWithErosion)
+{
+  // Wider than the two tests above: states from early hardening to past the peak, small and
+  // large steps, with and without erosion in the step (in three of these cases the tangent and
+  // central differences once differed by up to 1e-4).
+  const ChangHicherLaw law(seed);
+  IntegrationOptions options;
+  options.tolerance = 1e-2;  // one step: the tangent is then exactly consistent
+  for (const double axial : {0.004, 0.02, 0.04})
+  {
+    const ChangHicherState start = sheared_state(law, axial, 40);
+    for (const double scale : {1.0, 10.0})
+      for (const double fe : {0.0, 0.002})
+      {
+        const Vector6 increment = scale * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
+        ChangHicherState end;
+        Matrix6 tangent;
+        ASSERT_EQ(law.integrate(start, increment, fe, end, &tangent, options).status, IntegrationStatus::ok);
+        const Matrix6 numerical = numerical_tangent(law, start, increment, fe, options);
+        EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-5)
+          << "axial " << axial << " step x" << scale << " fe " << fe;
+      }
+  }
+}
+
 TEST(ChangHicher, RotatedLoadingGivesTheRotatedResponse)
 {
   // Objectivity up to the rule's anisotropy: rotating a triaxial path rotates the stress
