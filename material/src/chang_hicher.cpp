@@ -44,14 +44,6 @@ inline PlaneForce plane_force(const Vector6 &cs, double m0, double m1, double m2
   return {fn, tx, ty, tz, std::sqrt(tx * tx + ty * ty + tz * tz)};
 }
 
-/// x where mask is 1 and 1 where it is 0: a denominator that stays finite off the mask. Masks are
-/// 0/1 arrays rather than select() because Eigen's select() does not vectorise.
-template <typename Values, typename Mask>
-auto one_outside(const Values &x, const Mask &mask)
-{
-  return (x * mask + (1 - mask)).eval();
-}
-
 /// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes). P's
 /// products are spelled out: P has two non-zeros per column, and a dense 3×6 product spent most
 /// of an update multiplying zeros.
