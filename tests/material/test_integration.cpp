@@ -124,8 +124,8 @@ TEST(HardCases, UnloadingIsElasticAndReloadingRejoinsTheCurve)
   down.stress_end << 120e3, 100e3, 100e3, 0, 0, 0;
   ASSERT_TRUE(point.apply(down));
   // Exactly, on every plane that carries shear. The planes that carry none in exact arithmetic
-  // (axial symmetry) keep a round-off shear of ~1e-16 |f| and a sliding of ~1e-26 (against
-  // ~1e-7 on the others), which moves with the round-off of the end stress.
+  // (axial symmetry) keep a round-off shear and a sliding of 1e-26 to 1e-19 (against 1e-7 on
+  // the others), which moves with the round-off of the end stress.
   const double largest = *std::max_element(loaded.sliding.begin(), loaded.sliding.end());
   for (int k = 0; k < law.n_planes(); ++k)
     if (loaded.sliding[k] > 1e-12 * largest)
