@@ -806,6 +806,7 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
       end = start;
       end.stress.setZero();
       end.tangent.setZero();
+      end.error_coefficient = 0;
       end.void_ratio = e;
       end.eroded_fraction = eroded_fraction_end;
       end.specific_volume = specific_volume;
@@ -834,6 +835,8 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   end.void_ratio = e;
   end.eroded_fraction = eroded_fraction_end;
   end.specific_volume = specific_volume;
+  const double strain_size = strain_increment.norm();
+  end.error_coefficient = strain_size > 0 ? report.error_estimate / (strain_size * strain_size * strain_size) : 0.0;
   const int n = n_planes();
   for (int k = 0; k < n; ++k)
   {
@@ -902,6 +905,7 @@ IntegrationReport ChangHicherLaw::integrate_forward_euler(const ChangHicherState
   report.substeps = substeps;
   end = current;
   end.tangent.setZero();  // the continuum tangents of the sub-steps are not kept
+  end.error_coefficient = 0;
   return report;
 }
 
@@ -911,25 +915,36 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
                                                        ChangHicherState &end, Matrix6 *tangent,
                                                        const IntegrationOptions &options) const
 {
-  // Most increments need no sub-step: the whole one is tried straight into `end`, which spares
-  // the copies of the state (2 kB) that sub-stepping needs.
-  const IntegrationReport whole = integrate(start, strain_increment, eroded_fraction_end, end, tangent, options);
-  if (whole.status != IntegrationStatus::needs_smaller_step)
-  {
-    IntegrationReport report = whole;
-    report.substeps = whole.status == IntegrationStatus::ok ? 1 : 0;
-    return report;
-  }
-  IntegrationReport total;
-  total.substeps = 0;
-  total.newton_iterations = whole.newton_iterations;
   const double tolerance = options.tolerance > 0 ? options.tolerance : parameters_.tolerance;
   const double smallest = 1.0 / std::max(options.max_substeps, 1);
-  double done = 0, fraction = whole.suggested_step_factor;
-  if (fraction < smallest)
+  IntegrationReport total;
+  total.substeps = 0;
+  double done = 0, fraction = 1;
+  // The last step's error coefficient predicts this increment's error. Where it exceeds the
+  // tolerance the sub-steps start at once, at the size the prediction asks for but not below a
+  // tenth (the coefficient is the last step's, and the adaptive loop refines from there).
+  const double strain_size = strain_increment.norm();
+  const double predicted_error = start.error_coefficient * strain_size * strain_size * strain_size;
+  if (predicted_error > tolerance)
+    fraction = std::clamp(0.9 * std::sqrt(tolerance / predicted_error), std::max(0.1, smallest), 1.0);
+  else
   {
-    total.status = IntegrationStatus::failed;
-    return total;
+    // Most increments need no sub-step: the whole one is tried straight into `end`, which
+    // spares the copies of the state (2 kB) that sub-stepping needs.
+    const IntegrationReport whole = integrate(start, strain_increment, eroded_fraction_end, end, tangent, options);
+    if (whole.status != IntegrationStatus::needs_smaller_step)
+    {
+      IntegrationReport report = whole;
+      report.substeps = whole.status == IntegrationStatus::ok ? 1 : 0;
+      return report;
+    }
+    total.newton_iterations = whole.newton_iterations;
+    fraction = whole.suggested_step_factor;
+    if (fraction < smallest)
+    {
+      total.status = IntegrationStatus::failed;
+      return total;
+    }
   }
   ChangHicherState current = start, next;
   while (done < 1)

@@ -301,3 +301,32 @@ TEST(Integration, TheStoredTangentOnlyPredicts)
     EXPECT_LT(worst, 1e-7);
   }
 }
+
+TEST(Integration, TheErrorCoefficientPicksTheSubStepsOfALargeIncrement)
+{
+  // The state carries the last step's error over |Δε|³; an increment whose predicted error
+  // exceeds the tolerance starts sub-stepping without a whole step that would be rejected. The
+  // end is the same within the tolerance; a wrong coefficient costs sub-steps, not accuracy.
+  const ChangHicherLaw law(seed);
+  const ChangHicherState loaded = loaded_to(law, 0.7);
+  ASSERT_GT(loaded.error_coefficient, 0);
+  const Vector6 increment = (Vector6() << 1e-4, -2e-5, -3e-5, 1e-5, 0, 0).finished();
+  ChangHicherState unknown = loaded, wrong = loaded;
+  unknown.error_coefficient = 0;
+  wrong.error_coefficient = 1e30;
+  ChangHicherState predicted_end, unknown_end, wrong_end;
+  const IntegrationReport predicted = law.integrate_substepped(loaded, increment, 0.0, predicted_end, nullptr);
+  const IntegrationReport without = law.integrate_substepped(unknown, increment, 0.0, unknown_end, nullptr);
+  const IntegrationReport overcautious = law.integrate_substepped(wrong, increment, 0.0, wrong_end, nullptr);
+  ASSERT_EQ(predicted.status, IntegrationStatus::ok);
+  ASSERT_EQ(without.status, IntegrationStatus::ok);
+  ASSERT_EQ(overcautious.status, IntegrationStatus::ok);
+  EXPECT_GT(without.substeps, 1);
+  EXPECT_LT(predicted.newton_iterations, without.newton_iterations);
+  EXPECT_LE(overcautious.substeps, 20);  // the first sub-step is never below a tenth
+  const double tolerance = seed.tolerance;
+  EXPECT_LT((predicted_end.stress - unknown_end.stress).norm(), 2 * tolerance * unknown_end.stress.norm());
+  EXPECT_LT((wrong_end.stress - unknown_end.stress).norm(), 2 * tolerance * unknown_end.stress.norm());
+  // The end state carries its own coefficient on.
+  EXPECT_GT(predicted_end.error_coefficient, 0);
+}

@@ -45,6 +45,10 @@ struct ChangHicherState
   /// step starts its Newton iteration from σ + tangent Δε, which spares it the evaluation at
   /// the start stress that a virgin state needs.
   Matrix6 tangent = Matrix6::Zero();
+  /// The last step's error estimate over |Δε|³ (the scheme is second order), zero when unknown:
+  /// integrate_substepped predicts the next increment's error from it and, where one step would
+  /// be rejected, starts sub-stepping at once.
+  double error_coefficient = 0;
 };
 
 /// Options of one call; the defaults come from the card.
