@@ -155,7 +155,8 @@ private:
   bool evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
                 bool want_jacobian, Evaluation &evaluation, double residual_bound = HUGE_VAL) const;
   /// Newton on σ from the given start, backtracking to stay admissible; false if it stalls.
-  /// With want_tangent the converged evaluation carries its own Jacobian (and `lu` its factors).
+  /// With want_tangent the converged evaluation carries a Jacobian (and `lu` its factors): its
+  /// own, or the last iterate's when the final correction was below `keep_iterate`.
   /// When Newton stops, as relative stress corrections: below `converged` it has; after a
   /// correction below √converged (quadratic convergence) it applies that one and stops; below
   /// `keep_iterate` it keeps the iterate's history and Jacobian instead of evaluating again.
