@@ -137,6 +137,9 @@ MohrCoulombParameters parse_mohr_coulomb(KeyReader &keys)
   keys.number("psi_deg", p.psi_deg, 0.0, 89.0, true);
   if (p.psi_deg > p.phi_deg)
     keys.fail("psi_deg", "dilatancy angle larger than the friction angle");
+  if (p.cohesion == 0 && p.phi_deg == 0)
+    keys.fail("phi_deg", "zero together with the cohesion: the material would have no strength");
+  keys.number("tension_cutoff", p.tension_cutoff, 0.0, HUGE_VAL, false, false, true);
   return p;
 }
 

@@ -156,3 +156,34 @@ TEST(Card, HertzMindlinContactsAreAnOption)
   linear["grain_shear_modulus"] = 29e9;
   EXPECT_NE(rejection(linear).find("'grain_shear_modulus': only used with"), std::string::npos) << rejection(linear);
 }
+
+TEST(Card, MohrCoulombTensionCutoffIsOptional)
+{
+  const json base = {{"model", "mohr-coulomb"}, {"young", 1e7}, {"poisson", 0.3},
+                     {"cohesion", 0}, {"phi_deg", 30}, {"psi_deg", 30}};
+  // A cohesionless card is valid (the infinite slope); without the key there is no cut-off.
+  const auto absent = std::get<MohrCoulombParameters>(parse_card(base, "mc").parameters);
+  EXPECT_EQ(absent.cohesion, 0.0);
+  EXPECT_EQ(absent.tension_cutoff, HUGE_VAL);
+  json card = base;
+  card["tension_cutoff"] = 0;
+  EXPECT_EQ(std::get<MohrCoulombParameters>(parse_card(card, "mc").parameters).tension_cutoff, 0.0);
+  card["tension_cutoff"] = 2e3;
+  EXPECT_EQ(std::get<MohrCoulombParameters>(parse_card(card, "mc").parameters).tension_cutoff, 2e3);
+
+  card["tension_cutoff"] = -1;
+  EXPECT_NE(rejection(card).find("'tension_cutoff': value -1 is out of range"), std::string::npos) << rejection(card);
+  card["tension_cutoff"] = "none";
+  EXPECT_NE(rejection(card).find("'tension_cutoff': must be a number"), std::string::npos) << rejection(card);
+  json elastic = {{"model", "linear-elastic"}, {"young", 1e7}, {"poisson", 0.3}, {"tension_cutoff", 1e3}};
+  EXPECT_NE(rejection(elastic).find("'tension_cutoff': unknown key for model 'linear-elastic'"), std::string::npos)
+      << rejection(elastic);
+  json typo = base;
+  typo["tension_cut_off"] = 1e3;
+  EXPECT_NE(rejection(typo).find("'tension_cut_off': unknown key"), std::string::npos) << rejection(typo);
+  json strengthless = base;
+  strengthless["phi_deg"] = 0;
+  strengthless["psi_deg"] = 0;
+  EXPECT_NE(rejection(strengthless).find("'phi_deg': zero together with the cohesion"), std::string::npos)
+      << rejection(strengthless);
+}

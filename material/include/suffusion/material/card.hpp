@@ -5,6 +5,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -44,6 +45,9 @@ struct ChangHicherParameters
 struct MohrCoulombParameters
 {
   double young = 0, poisson = 0, cohesion = 0, phi_deg = 0, psi_deg = 0;
+  /// Tensile strength [Pa]: the most tensile principal stress is limited to it (a Rankine surface
+  /// with the Mohr–Coulomb one). Optional; infinite (the card key absent) means no cut-off.
+  double tension_cutoff = HUGE_VAL;
 };
 
 struct LinearElasticParameters
