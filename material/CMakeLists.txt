@@ -1,9 +1,14 @@
-# The erosion-aware Chang–Hicher law: Eigen and nlohmann-json only, no deal.II.
+# The erosion-aware Chang–Hicher law and the laws behind the MaterialLaw interface (linear
+# elastic, Mohr–Coulomb): Eigen and nlohmann-json only, no deal.II.
 add_library(suffusion_material
   src/voigt.cpp
   src/plane_rule.cpp
   src/card.cpp
   src/chang_hicher.cpp
+  src/law.cpp
+  src/linear_elastic.cpp
+  src/mohr_coulomb.cpp
+  src/chang_hicher_material.cpp
 )
 add_library(suffusion::material ALIAS suffusion_material)
 target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

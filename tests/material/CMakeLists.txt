@@ -1,4 +1,4 @@
-# Material tests: the law, its integration, the driver and the cards.
+# Material tests: the laws, their integration and interface, the driver and the cards.
 add_executable(test_material
   test_plane_rule.cpp
   test_chang_hicher.cpp
@@ -6,6 +6,8 @@ add_executable(test_material
   test_driver.cpp
   test_card.cpp
   test_hertz_mindlin.cpp
+  test_mohr_coulomb.cpp
+  test_material_laws.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main Threads::Threads)
