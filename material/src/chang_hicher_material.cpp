@@ -31,10 +31,11 @@ std::unique_ptr<MaterialState> ChangHicherMaterial::create_state(const Vector6 &
 BatchReport ChangHicherMaterial::integrate(const PointBatch &batch) const
 {
   return integrate_batch<ChangHicherMaterialState>(
-      batch, [this](const ChangHicherMaterialState &start, const Vector6 &increment, double eroded_fraction,
+      batch, [this](const ChangHicherMaterialState &start, const Vector6 &increment, const double *eroded_fraction,
                     ChangHicherMaterialState &end, Matrix6 *tangent) {
-        const IntegrationReport report =
-            law_.integrate_substepped(start.point_, increment, eroded_fraction, end.point_, tangent);
+        // A batch without eroded fractions keeps each point's.
+        const double fe = eroded_fraction ? *eroded_fraction : start.point_.eroded_fraction;
+        const IntegrationReport report = law_.integrate_substepped(start.point_, increment, fe, end.point_, tangent);
         if (report.status == IntegrationStatus::ok)
           end.plastic_measure_ = plastic_measure(end.point_);
         return report;

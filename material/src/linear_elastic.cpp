@@ -50,7 +50,7 @@ IntegrationReport LinearElasticLaw::integrate_point(const LinearElasticState &st
 BatchReport LinearElasticLaw::integrate(const PointBatch &batch) const
 {
   return integrate_batch<LinearElasticState>(
-      batch, [this](const LinearElasticState &start, const Vector6 &increment, double,
+      batch, [this](const LinearElasticState &start, const Vector6 &increment, const double *,
                     LinearElasticState &end, Matrix6 *tangent) {
         return integrate_point(start, increment, end, tangent);
       });

@@ -270,7 +270,7 @@ IntegrationReport MohrCoulombLaw::integrate_point(const MohrCoulombState &start,
 BatchReport MohrCoulombLaw::integrate(const PointBatch &batch) const
 {
   return integrate_batch<MohrCoulombState>(
-      batch, [this](const MohrCoulombState &start, const Vector6 &increment, double,
+      batch, [this](const MohrCoulombState &start, const Vector6 &increment, const double *,
                     MohrCoulombState &end, Matrix6 *tangent) {
         return integrate_point(start, increment, end, tangent);
       });

@@ -223,6 +223,16 @@ TEST(MaterialLaws, ChangHicherThroughTheInterfaceEqualsTheLawItself)
   EXPECT_EQ(wrapped.eroded_fraction, direct.eroded_fraction);
   EXPECT_EQ(material->elastic_tangent(*state), law.elastic_tangent(direct.stress, direct.void_ratio));
 
+  // A batch without eroded fractions keeps each point's (here 0.008).
+  const MaterialState *starts[] = {state.get()};
+  MaterialState *ends[] = {next.get()};
+  PointBatch batch{1, starts, &increment, nullptr, ends, nullptr};
+  ASSERT_EQ(material->integrate(batch).status, IntegrationStatus::ok);
+  ASSERT_EQ(law.integrate_substepped(direct, increment, direct.eroded_fraction, direct_next, nullptr).status,
+            IntegrationStatus::ok);
+  EXPECT_EQ(direct.eroded_fraction, 0.008);
+  EXPECT_EQ(next->stress(), direct_next.stress);
+
   // The plastic measure: (2/l) Σ w Δ^p, grown from zero at the isotropic start.
   PlaneRule rule;
   ASSERT_TRUE(make_plane_rule(parameters.planes, rule));

@@ -36,8 +36,8 @@ public:
 };
 
 /// The batch loop of a law whose points are independent: `integrate_point(start, strain
-/// increment, eroded fraction at the end, end, tangent or null)` → IntegrationReport, per point.
-/// A batch without eroded fractions passes fe = 0 (the laws without erosion ignore it).
+/// increment, eroded fraction at the end or null, end, tangent or null)` → IntegrationReport, per
+/// point. The eroded fraction is null when the batch has none (the laws without erosion ignore it).
 template <class State, class PointIntegrator>
 BatchReport integrate_batch(const PointBatch &batch, const PointIntegrator &integrate_point)
 {
@@ -45,7 +45,7 @@ BatchReport integrate_batch(const PointBatch &batch, const PointIntegrator &inte
   for (std::size_t i = 0; i < batch.size; ++i)
     fold_report(report, static_cast<int>(i),
                 integrate_point(State::of(*batch.start[i]), batch.strain_increment[i],
-                                batch.eroded_fraction_end ? batch.eroded_fraction_end[i] : 0.0,
+                                batch.eroded_fraction_end ? &batch.eroded_fraction_end[i] : nullptr,
                                 State::of(*batch.end[i]), batch.tangent ? &batch.tangent[i] : nullptr));
   return report;
 }
