@@ -1,0 +1,72 @@
+#!/usr/bin/python3
+"""Draws mechanism.png from mechanism.csv (written by suffusion-fe): the magnitude of the motion of
+the failure mechanism over the mesh, with arrows for its direction.
+
+Usage: plot_mechanism.py MECHANISM.csv OUT.png
+The CSV's first line is '# title'; then cell,x,y,ux,uy, four rows per cell, counter-clockwise.
+"""
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.tri as mtri  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main(csv_path, png_path):
+    with open(csv_path) as handle:
+        title = handle.readline().lstrip("# ").strip()
+    data = np.loadtxt(csv_path, delimiter=",", skiprows=2, ndmin=2)
+    if data.size == 0 or data.shape[0] % 4:
+        sys.exit(f"{csv_path}: expected four rows per cell")
+    x, y, ux, uy = data[:, 1], data[:, 2], data[:, 3], data[:, 4]
+    magnitude = np.hypot(ux, uy)
+    peak = magnitude.max()
+    if not np.isfinite(peak) or peak <= 0:
+        sys.exit(f"{csv_path}: the mechanism has no finite motion")
+    n_cells = data.shape[0] // 4
+    first = 4 * np.arange(n_cells)
+    # Each quadrilateral as two triangles over its own four vertices (fields may jump between cells).
+    triangles = np.concatenate([np.stack([first, first + 1, first + 2], axis=1),
+                                np.stack([first, first + 2, first + 3], axis=1)])
+    triangulation = mtri.Triangulation(x, y, triangles)
+
+    width = x.max() - x.min()
+    height = y.max() - y.min()
+    aspect = height / width if width > 0 else 1.0
+    figure_width = 9.0 if aspect < 1.5 else 4.5
+    figure, axes = plt.subplots(figsize=(figure_width, max(2.5, figure_width * aspect * 0.9 + 1.2)))
+    shading = axes.tripcolor(triangulation, magnitude / peak, shading="gouraud", cmap="viridis", vmin=0, vmax=1)
+    # The outline of every cell, faint, so that the mesh and the geometry stay readable.
+    for cell in range(n_cells):
+        ring = list(range(4 * cell, 4 * cell + 4)) + [4 * cell]
+        axes.plot(x[ring], y[ring], color="white", linewidth=0.15, alpha=0.5)
+    # Arrows at the cell centres where the motion is at least a tenth of its peak.
+    centre_x = x.reshape(-1, 4).mean(axis=1)
+    centre_y = y.reshape(-1, 4).mean(axis=1)
+    centre_ux = ux.reshape(-1, 4).mean(axis=1)
+    centre_uy = uy.reshape(-1, 4).mean(axis=1)
+    moving = np.hypot(centre_ux, centre_uy) > 0.1 * peak
+    stride = max(1, int(moving.sum() / 60))
+    chosen = np.flatnonzero(moving)[::stride]
+    axes.quiver(centre_x[chosen], centre_y[chosen], centre_ux[chosen], centre_uy[chosen], color="white",
+                scale=peak * 40, width=0.0025, headwidth=4)
+    axes.set_aspect("equal")
+    axes.set_xlabel("x [m]")
+    axes.set_ylabel("y [m]")
+    axes.set_title(title, fontsize=10)
+    bar = figure.colorbar(shading, ax=axes, shrink=0.8)
+    bar.set_label(f"|Δu| / {peak:.3g} m")
+    figure.tight_layout()
+    temporary = png_path + ".partial.png"
+    figure.savefig(temporary, dpi=150)
+    os.replace(temporary, png_path)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])

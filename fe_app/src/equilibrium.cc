@@ -1,0 +1,444 @@
+#include "equilibrium.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/solver_control.h>
+#include <deal.II/lac/solver_gmres.h>
+#include <deal.II/lac/sparsity_tools.h>
+#include <deal.II/lac/trilinos_precondition.h>
+#include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/numerics/vector_tools.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace suffusion::fe
+{
+namespace
+{
+double seconds_since(const std::chrono::steady_clock::time_point &start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The unit normal of a boundary face, which must lie along a coordinate axis for rollers.
+template <int dim>
+int axis_of_normal(const dealii::Tensor<1, dim> &normal)
+{
+  for (int d = 0; d < dim; ++d)
+    if (std::abs(std::abs(normal[d]) - 1.0) < 1e-6)
+      return d;
+  return -1;
+}
+}  // namespace
+
+template <int dim>
+Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials)
+  : scene_(scene)
+  , communicator_(triangulation.get_communicator())
+  , triangulation_(triangulation)
+  , fe_(dealii::FE_Q<dim>(scene.element_degree), dim)
+  , quadrature_(scene.element_degree + 1)
+  , dof_handler_(triangulation)
+  , materials_(&materials)
+{
+  linear_solver_ = scene.solver.linear_solver == "auto" ? (dim == 2 ? "direct" : "gmres-amg")
+                                                         : scene.solver.linear_solver;
+  dof_handler_.distribute_dofs(fe_);
+  locally_owned_ = dof_handler_.locally_owned_dofs();
+  dealii::DoFTools::extract_locally_relevant_dofs(dof_handler_, locally_relevant_);
+  setup_constraints();
+
+  dealii::DynamicSparsityPattern pattern(locally_relevant_);
+  dealii::DoFTools::make_sparsity_pattern(dof_handler_, pattern, constraints_, false);
+  dealii::SparsityTools::distribute_sparsity_pattern(pattern, locally_owned_, communicator_, locally_relevant_);
+  system_matrix_.reinit(locally_owned_, locally_owned_, pattern, communicator_);
+  system_rhs_.reinit(locally_owned_, communicator_);
+  displacement_.reinit(locally_owned_, communicator_);
+  increment_.reinit(locally_owned_, communicator_);
+  reference_displacement_.reinit(locally_owned_, communicator_);
+  last_accepted_increment_.reinit(locally_owned_, communicator_);
+  displacement_ghosted_.reinit(locally_owned_, locally_relevant_, communicator_);
+  increment_ghosted_.reinit(locally_owned_, locally_relevant_, communicator_);
+
+  setup_states();
+  find_monitor();
+
+  // The scale of the residual: the full gravity load, assembled on the virgin states (elastic,
+  // zero increment), where the unbalanced force is exactly the external load.
+  assemble(StepRequest{1.0, materials_}, increment_, false);
+  load_scale_ = system_rhs_.l2_norm();
+  if (!(load_scale_ > 0))
+    load_scale_ = 1;
+}
+
+template <int dim>
+void Equilibrium<dim>::setup_constraints()
+{
+  constraints_.clear();
+  constraints_.reinit(locally_relevant_);
+  dealii::DoFTools::make_hanging_node_constraints(dof_handler_, constraints_);
+  if (scene_.boundaries.periodic_x.size() == 2)
+    dealii::DoFTools::make_periodicity_constraints(dof_handler_, scene_.boundaries.periodic_x[0],
+                                                   scene_.boundaries.periodic_x[1], 0, constraints_);
+  // The unknown of every step is an increment, so every Dirichlet condition is homogeneous.
+  for (const dealii::types::boundary_id id : scene_.boundaries.fixed)
+    dealii::VectorTools::interpolate_boundary_values(dof_handler_, id, dealii::Functions::ZeroFunction<dim>(dim),
+                                                     constraints_);
+  // Rollers: the component along the face normal. The faces of one id may face different axes
+  // (both sides of a dike), so each face is constrained by its own normal.
+  if (!scene_.boundaries.rollers.empty())
+  {
+    dealii::FEFaceValues<dim> face_values(fe_, dealii::QGauss<dim - 1>(1), dealii::update_normal_vectors);
+    std::vector<dealii::types::global_dof_index> face_dofs(fe_.n_dofs_per_face());
+    for (const auto &cell : dof_handler_.active_cell_iterators())
+      if (cell->is_locally_owned() || cell->is_ghost())
+        for (const unsigned int f : cell->face_indices())
+          if (cell->face(f)->at_boundary() &&
+              std::find(scene_.boundaries.rollers.begin(), scene_.boundaries.rollers.end(),
+                        cell->face(f)->boundary_id()) != scene_.boundaries.rollers.end())
+          {
+            face_values.reinit(cell, f);
+            const int axis = axis_of_normal<dim>(face_values.normal_vector(0));
+            if (axis < 0)
+              throw SceneError(scene_.file + ": Boundary conditions/Rollers: boundary id " +
+                               std::to_string(cell->face(f)->boundary_id()) +
+                               " has a face that is not normal to a coordinate axis");
+            cell->face(f)->get_dof_indices(face_dofs);
+            for (unsigned int i = 0; i < face_dofs.size(); ++i)
+              if (fe_.face_system_to_component_index(i, f).first == static_cast<unsigned int>(axis) &&
+                  !constraints_.is_constrained(face_dofs[i]))
+                constraints_.add_line(face_dofs[i]);
+          }
+  }
+  constraints_.close();
+}
+
+template <int dim>
+void Equilibrium<dim>::setup_states()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      point_data_.initialize(cell, quadrature_.size());
+      const material::MaterialLaw &law = materials_->law(cell->material_id());
+      for (const auto &data : point_data_.get_data(cell))
+      {
+        data->converged = law.create_state(Vector6::Zero());
+        data->trial = data->converged->clone();
+        data->reference = data->converged->clone();
+      }
+    }
+}
+
+template <int dim>
+void Equilibrium<dim>::find_monitor()
+{
+  dealii::Point<dim> target;
+  for (unsigned int d = 0; d < dim; ++d)
+    target[d] = scene_.geometry.monitor_point[d];
+  double best = std::numeric_limits<double>::max();
+  dealii::Point<dim> vertex;
+  std::vector<dealii::types::global_dof_index> dofs;
+  for (const auto &cell : dof_handler_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const unsigned int v : cell->vertex_indices())
+        if (cell->vertex(v).distance(target) < best)
+        {
+          best = cell->vertex(v).distance(target);
+          vertex = cell->vertex(v);
+          dofs.clear();
+          for (unsigned int d = 0; d < dim; ++d)
+            dofs.push_back(cell->vertex_dof_index(v, d));
+        }
+  // The rank with the nearest vertex (lowest rank on a tie) owns the monitor.
+  const double global_best = dealii::Utilities::MPI::min(best, communicator_);
+  const unsigned int rank = dealii::Utilities::MPI::this_mpi_process(communicator_);
+  const unsigned int owner = dealii::Utilities::MPI::min(
+    best == global_best ? rank : std::numeric_limits<unsigned int>::max(), communicator_);
+  for (unsigned int d = 0; d < dim; ++d)
+    monitor_vertex_[d] = dealii::Utilities::MPI::sum(rank == owner ? vertex[d] : 0.0, communicator_);
+  // Every rank learns the monitor's dofs and reads those it owns.
+  for (unsigned int d = 0; d < dim; ++d)
+  {
+    const auto dof = dealii::Utilities::MPI::sum<unsigned long long>(rank == owner ? dofs[d] : 0, communicator_);
+    if (locally_owned_.is_element(dof))
+      monitor_dofs_.emplace_back(d, dof);
+  }
+}
+
+template <int dim>
+dealii::Tensor<1, dim> Equilibrium<dim>::body_force_direction() const
+{
+  // Gravity along −y, tilted by the slope angle so that x runs down an infinite slope.
+  const double angle = scene_.gravity.slope_angle_deg * M_PI / 180.0;
+  dealii::Tensor<1, dim> direction;
+  direction[0] = std::sin(angle);
+  direction[1] = -std::cos(angle);
+  return direction;
+}
+
+template <int dim>
+bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increment, bool tangent)
+{
+  const auto start_time = std::chrono::steady_clock::now();
+  double material_time = 0;
+  increment_ghosted_ = increment;
+  system_rhs_ = 0;
+  if (tangent)
+    system_matrix_ = 0;
+
+  dealii::FEValues<dim> fe_values(fe_, quadrature_,
+                                  dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
+  const dealii::FEValuesExtractors::Vector displacement(0);
+  const unsigned int dofs_per_cell = fe_.n_dofs_per_cell(), n_points = quadrature_.size();
+  dealii::FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
+  dealii::Vector<double> cell_rhs(dofs_per_cell);
+  std::vector<dealii::types::global_dof_index> dof_indices(dofs_per_cell);
+  std::vector<dealii::SymmetricTensor<2, dim>> strain_increments(n_points);
+  std::vector<Vector6> material_increments(n_points);
+  std::vector<double> eroded_fraction(n_points);
+  std::vector<const material::MaterialState *> start(n_points);
+  std::vector<material::MaterialState *> end(n_points);
+  std::vector<Matrix6> tangents(n_points);
+  std::vector<Vector6> shape_strain(dofs_per_cell), tangent_shape_strain(dofs_per_cell);
+  const dealii::Tensor<1, dim> gravity = body_force_direction();
+
+  bool accepted = true;
+  for (const auto &cell : dof_handler_.active_cell_iterators())
+  {
+    if (!cell->is_locally_owned())
+      continue;
+    fe_values.reinit(cell);
+    fe_values[displacement].get_function_symmetric_gradients(increment_ghosted_, strain_increments);
+    const auto data = point_data_.get_data(cell);
+    for (unsigned int q = 0; q < n_points; ++q)
+    {
+      material_increments[q] = material_strain(strain_increments[q]);
+      start[q] = data[q]->converged.get();
+      end[q] = data[q]->trial.get();
+      eroded_fraction[q] = data[q]->eroded_fraction;
+    }
+    const auto material_start = std::chrono::steady_clock::now();
+    const material::BatchReport report = request.materials->law(cell->material_id())
+                                           .integrate({n_points, start.data(), material_increments.data(),
+                                                       eroded_fraction.data(), end.data(),
+                                                       tangent ? tangents.data() : nullptr});
+    material_time += seconds_since(material_start);
+    if (report.status != material::IntegrationStatus::ok)
+    {
+      accepted = false;
+      break;
+    }
+
+    const double unit_weight = request.gravity_factor * scene_.materials.unit_weight.at(cell->material_id());
+    cell_matrix = 0;
+    cell_rhs = 0;
+    for (unsigned int q = 0; q < n_points; ++q)
+    {
+      const double JxW = fe_values.JxW(q);
+      const Vector6 &stress = end[q]->stress();
+      for (unsigned int i = 0; i < dofs_per_cell; ++i)
+        shape_strain[i] = material_strain(fe_values[displacement].symmetric_gradient(i, q));
+      for (unsigned int i = 0; i < dofs_per_cell; ++i)
+      {
+        // Unbalanced force F_ext − F_int. In the laws' convention the internal work is
+        // σ_m · ε_m(φ_i): both signs flip, so it equals deal.II's σ : ε(φ_i).
+        const unsigned int component = fe_.system_to_component_index(i).first;
+        cell_rhs(i) += (fe_values.shape_value(i, q) * unit_weight * gravity[component] -
+                        shape_strain[i].dot(stress)) * JxW;
+      }
+      if (tangent)
+      {
+        for (unsigned int j = 0; j < dofs_per_cell; ++j)
+          tangent_shape_strain[j] = tangents[q] * shape_strain[j];
+        for (unsigned int i = 0; i < dofs_per_cell; ++i)
+          for (unsigned int j = 0; j < dofs_per_cell; ++j)
+            cell_matrix(i, j) += shape_strain[i].dot(tangent_shape_strain[j]) * JxW;
+      }
+    }
+    cell->get_dof_indices(dof_indices);
+    if (tangent)
+      constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
+    else
+      constraints_.distribute_local_to_global(cell_rhs, dof_indices, system_rhs_);
+  }
+  system_rhs_.compress(dealii::VectorOperation::add);
+  if (tangent)
+    system_matrix_.compress(dealii::VectorOperation::add);
+  step_materials_ = request.materials;
+  timings_.material_updates += material_time;
+  timings_.assembly += seconds_since(start_time) - material_time;
+  return dealii::Utilities::MPI::min(accepted ? 1 : 0, communicator_) == 1;
+}
+
+template <int dim>
+void Equilibrium<dim>::solve_linear(Vector &correction)
+{
+  const auto start_time = std::chrono::steady_clock::now();
+  correction = 0;
+  if (linear_solver_ == "direct")
+  {
+    dealii::SolverControl control(1, 0);
+    dealii::TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Mumps");
+    dealii::TrilinosWrappers::SolverDirect solver(control, data);
+    solver.solve(system_matrix_, correction, system_rhs_);
+  }
+  else
+  {
+    // The tangent of non-associated plasticity is not symmetric: GMRES, with ML's smoothed
+    // aggregation on the translations as near-null space.
+    dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
+    dealii::DoFTools::extract_constant_modes(dof_handler_, dealii::ComponentMask(dim, true), data.constant_modes);
+    data.elliptic = true;
+    data.higher_order_elements = fe_.degree > 1;
+    data.smoother_sweeps = 2;
+    data.aggregation_threshold = 0.02;
+    dealii::TrilinosWrappers::PreconditionAMG preconditioner;
+    preconditioner.initialize(system_matrix_, data);
+    dealii::SolverControl control(2000, 1e-10 * system_rhs_.l2_norm());
+    dealii::SolverGMRES<Vector> solver(control, dealii::SolverGMRES<Vector>::AdditionalData(200));
+    solver.solve(system_matrix_, correction, system_rhs_, preconditioner);
+  }
+  constraints_.distribute(correction);
+  timings_.linear_solve += seconds_since(start_time);
+}
+
+template <int dim>
+StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extrapolation)
+{
+  StepOutcome outcome;
+  increment_ = 0;
+  bool accepted = false;
+  if (extrapolation > 0)
+  {
+    increment_.add(extrapolation, last_accepted_increment_);
+    accepted = assemble(request, increment_, true);
+    if (!accepted)
+      increment_ = 0;
+  }
+  if (!accepted && !assemble(request, increment_, true))
+  {
+    outcome.reason = "a material point rejected the start of the step";
+    return outcome;
+  }
+  Vector correction(locally_owned_, communicator_), trial(locally_owned_, communicator_);
+  double residual = system_rhs_.l2_norm() / load_scale_;
+  outcome.residuals.push_back(residual);
+  for (unsigned int iteration = 0;; ++iteration)
+  {
+    if (residual <= scene_.solver.residual_tolerance)
+    {
+      outcome.converged = true;
+      break;
+    }
+    if (iteration == scene_.solver.maximum_iterations)
+    {
+      outcome.reason = "no convergence in " + std::to_string(iteration) + " iterations";
+      break;
+    }
+    if (!std::isfinite(residual) || residual > 1e6)
+    {
+      outcome.reason = "divergence";
+      break;
+    }
+    try
+    {
+      solve_linear(correction);
+    }
+    catch (const std::exception &)
+    {
+      outcome.reason = "the linear solver failed (singular tangent)";
+      break;
+    }
+    ++outcome.iterations;
+    // Line search: halve the correction while the residual grows or a point rejects it.
+    double step = 1;
+    bool improved = false;
+    for (unsigned int search = 0; search <= scene_.solver.line_search_steps; ++search, step *= 0.5)
+    {
+      trial = increment_;
+      trial.add(step, correction);
+      if (!assemble(request, trial, true))
+        continue;
+      const double trial_residual = system_rhs_.l2_norm() / load_scale_;
+      if (trial_residual < residual || search == scene_.solver.line_search_steps)
+      {
+        improved = true;
+        residual = trial_residual;
+        break;
+      }
+    }
+    if (!improved)
+    {
+      outcome.reason = "every line-search step was rejected by a material point";
+      break;
+    }
+    increment_ = trial;
+    outcome.residuals.push_back(residual);
+  }
+  newton_iterations_total_ += outcome.iterations;
+  return outcome;
+}
+
+template <int dim>
+void Equilibrium<dim>::accept_step()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+        data->converged->assign(*data->trial);
+  displacement_ += increment_;
+  displacement_ghosted_ = displacement_;
+  last_accepted_increment_ = increment_;
+  increment_ = 0;
+}
+
+template <int dim>
+void Equilibrium<dim>::reset_displacement()
+{
+  displacement_ = 0;
+  displacement_ghosted_ = displacement_;
+}
+
+template <int dim>
+void Equilibrium<dim>::remember_reference()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+        data->reference->assign(*data->converged);
+  reference_displacement_ = displacement_;
+}
+
+template <int dim>
+void Equilibrium<dim>::return_to_reference()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+      {
+        data->converged->assign(*data->reference);
+        data->trial->assign(*data->reference);
+      }
+  displacement_ = reference_displacement_;
+  displacement_ghosted_ = displacement_;
+  increment_ = 0;
+}
+
+template <int dim>
+dealii::Tensor<1, dim> Equilibrium<dim>::monitor_displacement(bool with_increment) const
+{
+  dealii::Tensor<1, dim> local;
+  for (const auto &[component, dof] : monitor_dofs_)
+    local[component] = displacement_[dof] + (with_increment ? increment_[dof] : 0.0);
+  return dealii::Utilities::MPI::sum(local, communicator_);
+}
+
+template class Equilibrium<2>;
+template class Equilibrium<3>;
+}  // namespace suffusion::fe

@@ -1,0 +1,137 @@
+#pragma once
+// Quasi-static equilibrium of the soil skeleton, one load step at a time (the data flow of deal.II's
+// step-42 and step-44): the unknown of a step is the displacement increment Δu from the last
+// converged state; at every Newton iterate each quadrature point's law integrates its increment
+// ε(Δu) from the converged state, and the residual and the consistent tangent are assembled from
+// the end states. A step either converges (then accept_step makes it the new start) or reports why
+// not, and the stage that asked for it cuts its step back: nothing here aborts a run.
+
+#include "material_bridge.h"
+#include "scene.h"
+
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/trilinos_sparse_matrix.h>
+#include <deal.II/lac/trilinos_vector.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace suffusion::fe
+{
+/// Wall time spent per part of a run on this rank [s].
+struct Timings
+{
+  double material_updates = 0, assembly = 0, linear_solve = 0, output = 0;
+};
+
+/// What a step is asked to reach.
+struct StepRequest
+{
+  double gravity_factor = 1;         ///< fraction of the unit weights applied
+  const MaterialSet *materials = nullptr;
+};
+
+struct StepOutcome
+{
+  bool converged = false;
+  unsigned int iterations = 0;
+  std::vector<double> residuals;  ///< relative residual norm at each iterate
+  std::string reason;             ///< why not, when not converged
+};
+
+template <int dim>
+class Equilibrium
+{
+public:
+  using Triangulation = dealii::parallel::distributed::Triangulation<dim>;
+  using CellIterator = typename dealii::Triangulation<dim>::cell_iterator;
+  using Vector = dealii::TrilinosWrappers::MPI::Vector;
+
+  /// Distributes the degrees of freedom, builds the constraints and the matrix, and creates a
+  /// state at zero stress at every quadrature point with the law of its cell's material id.
+  Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials);
+
+  /// Newton iterations towards equilibrium at the requested load, from the converged state. The
+  /// first iterate is `extrapolation` times the last accepted increment (0: no motion): near
+  /// collapse the motion of one step predicts the next far better than the tangent does.
+  StepOutcome solve_step(const StepRequest &request, double extrapolation = 0);
+  /// The last converged step becomes the start of the next one.
+  void accept_step();
+  /// Displacements back to zero, stresses and histories kept (after gravity loading).
+  void reset_displacement();
+  /// Strength reduction's reference: remember the converged state, and return to it.
+  void remember_reference();
+  void return_to_reference();
+
+  /// Displacement of the monitor vertex, with the current step's increment if asked (collective).
+  dealii::Tensor<1, dim> monitor_displacement(bool with_increment = false) const;
+  /// The monitor vertex (the mesh vertex nearest the scene's monitor point).
+  const dealii::Point<dim> &monitor_vertex() const { return monitor_vertex_; }
+  /// The displacement increment of the last accepted step.
+  const Vector &last_accepted_increment() const { return last_accepted_increment_; }
+
+  const dealii::DoFHandler<dim> &dof_handler() const { return dof_handler_; }
+  const dealii::FESystem<dim> &finite_element() const { return fe_; }
+  const dealii::QGauss<dim> &quadrature() const { return quadrature_; }
+  /// The total displacement (ghosted).
+  const Vector &displacement() const { return displacement_ghosted_; }
+  std::vector<std::shared_ptr<const QuadraturePointData>> point_data(const CellIterator &cell) const
+  {
+    return point_data_.get_data(cell);
+  }
+  const MaterialSet &materials() const { return *materials_; }
+  dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
+  Timings &timings() { return timings_; }
+  unsigned int newton_iterations_total() const { return newton_iterations_total_; }
+  MPI_Comm communicator() const { return communicator_; }
+
+  /// Assembles the residual (as the unbalanced force F_ext − F_int) at a displacement increment and,
+  /// with `tangent`, the consistent tangent. Returns false if a point's law did not accept its
+  /// increment (collective). Public for the finite-difference test of the tangent.
+  bool assemble(const StepRequest &request, const Vector &increment, bool tangent);
+  const Vector &unbalanced_force() const { return system_rhs_; }
+  const dealii::TrilinosWrappers::SparseMatrix &tangent_matrix() const { return system_matrix_; }
+  /// Norm of the full gravity load: the scale of the residual tolerance.
+  double load_scale() const { return load_scale_; }
+  const dealii::AffineConstraints<double> &constraints() const { return constraints_; }
+  const dealii::IndexSet &locally_owned_dofs() const { return locally_owned_; }
+  const dealii::IndexSet &locally_relevant_dofs() const { return locally_relevant_; }
+
+private:
+  void setup_constraints();
+  void setup_states();
+  void find_monitor();
+  void solve_linear(Vector &correction);
+  dealii::Tensor<1, dim> body_force_direction() const;
+
+  const Scene &scene_;
+  MPI_Comm communicator_;
+  Triangulation &triangulation_;
+  dealii::FESystem<dim> fe_;
+  dealii::QGauss<dim> quadrature_;
+  dealii::DoFHandler<dim> dof_handler_;
+  dealii::IndexSet locally_owned_, locally_relevant_;
+  dealii::AffineConstraints<double> constraints_;
+  dealii::TrilinosWrappers::SparseMatrix system_matrix_;
+  Vector system_rhs_;
+  Vector displacement_, displacement_ghosted_, increment_, increment_ghosted_, reference_displacement_,
+    last_accepted_increment_;
+  dealii::CellDataStorage<CellIterator, QuadraturePointData> point_data_;
+  const MaterialSet *materials_;
+  const MaterialSet *step_materials_ = nullptr;  ///< the set the trial states were made with
+  double load_scale_ = 1;
+  dealii::Point<dim> monitor_vertex_;
+  /// The monitor's (component, dof) pairs that this rank owns.
+  std::vector<std::pair<unsigned int, dealii::types::global_dof_index>> monitor_dofs_;
+  Timings timings_;
+  unsigned int newton_iterations_total_ = 0;
+  std::string linear_solver_;
+};
+
+}  // namespace suffusion::fe

@@ -1,0 +1,97 @@
+#include "geometry.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_in.h>
+#include <deal.II/grid/grid_tools.h>
+
+#include <fstream>
+
+namespace suffusion::fe
+{
+namespace
+{
+/// The built-in box: base at y = 0, ids as documented in Geometry/Source.
+template <int dim>
+void create_box(const GeometryParameters &geometry, dealii::Triangulation<dim> &triangulation)
+{
+  dealii::Point<dim> corner;
+  std::vector<unsigned int> cells(dim);
+  for (unsigned int d = 0; d < dim; ++d)
+  {
+    corner[d] = geometry.box_size[d];
+    cells[d] = geometry.box_cells[d];
+  }
+  // colorize numbers the faces 2d (low) and 2d+1 (high) along direction d.
+  dealii::GridGenerator::subdivided_hyper_rectangle(triangulation, cells, dealii::Point<dim>(), corner, true);
+  for (const auto &cell : triangulation.active_cell_iterators())
+  {
+    cell->set_material_id(1);
+    for (const auto &face : cell->face_iterators())
+      if (face->at_boundary())
+      {
+        // colorize: 0 left, 1 right, 2 bottom, 3 top, 4 front, 5 back.
+        constexpr dealii::types::boundary_id by_colour[6] = {2, 3, 1, 4, 5, 6};
+        face->set_boundary_id(by_colour[face->boundary_id()]);
+      }
+  }
+}
+}  // namespace
+
+template <int dim>
+void create_mesh(const Scene &scene, dealii::parallel::distributed::Triangulation<dim> &triangulation)
+{
+  if (scene.geometry.source == "gmsh")
+  {
+    std::ifstream in(scene.geometry.mesh_file);
+    if (!in)
+      throw SceneError(scene.file + ": Geometry/Mesh file: cannot open '" + scene.geometry.mesh_file + "'");
+    dealii::GridIn<dim> reader;
+    reader.attach_triangulation(triangulation);
+    try
+    {
+      reader.read_msh(in);
+    }
+    catch (const dealii::ExceptionBase &error)
+    {
+      throw SceneError(scene.file + ": Geometry/Mesh file: '" + scene.geometry.mesh_file +
+                       "' is not a readable MSH 2.2 mesh of dimension " + std::to_string(dim) +
+                       " (" + error.get_exc_name() + ")");
+    }
+  }
+  else
+    create_box(scene.geometry, triangulation);
+
+  if (scene.boundaries.periodic_x.size() == 2)
+  {
+    std::vector<dealii::GridTools::PeriodicFacePair<
+      typename dealii::parallel::distributed::Triangulation<dim>::cell_iterator>>
+      pairs;
+    dealii::GridTools::collect_periodic_faces(triangulation, scene.boundaries.periodic_x[0],
+                                              scene.boundaries.periodic_x[1], 0, pairs);
+    if (pairs.empty())
+      throw SceneError(scene.file + ": Boundary conditions/Periodic x: no matching faces");
+    triangulation.add_periodicity(pairs);
+  }
+  triangulation.refine_global(scene.geometry.global_refinement);
+}
+
+template <int dim>
+std::set<dealii::types::material_id>
+material_ids(const dealii::parallel::distributed::Triangulation<dim> &triangulation)
+{
+  std::vector<unsigned int> local;
+  for (const auto &cell : triangulation.active_cell_iterators())
+    if (cell->is_locally_owned())
+      local.push_back(cell->material_id());
+  std::set<dealii::types::material_id> ids;
+  for (const auto &part : dealii::Utilities::MPI::all_gather(triangulation.get_communicator(), local))
+    ids.insert(part.begin(), part.end());
+  return ids;
+}
+
+template void create_mesh(const Scene &, dealii::parallel::distributed::Triangulation<2> &);
+template void create_mesh(const Scene &, dealii::parallel::distributed::Triangulation<3> &);
+template std::set<dealii::types::material_id> material_ids(const dealii::parallel::distributed::Triangulation<2> &);
+template std::set<dealii::types::material_id> material_ids(const dealii::parallel::distributed::Triangulation<3> &);
+}  // namespace suffusion::fe

@@ -1,0 +1,185 @@
+#include "output.h"
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace suffusion::fe
+{
+void write_file_atomically(const std::string &path, const std::string &text)
+{
+  const std::string temporary = path + ".partial";
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out)
+      throw std::runtime_error("cannot write '" + temporary + "'");
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+namespace
+{
+std::string numbered(const std::string &stem, unsigned int counter, int digits)
+{
+  std::ostringstream name;
+  name << stem << std::setw(digits) << std::setfill('0') << counter;
+  return name.str();
+}
+
+const char *const stress_names[6] = {"effective_stress_xx", "effective_stress_yy", "effective_stress_zz",
+                                     "effective_stress_xy", "effective_stress_xz", "effective_stress_yz"};
+}  // namespace
+
+template <int dim>
+std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &directory, unsigned int counter,
+                           const std::optional<dealii::TrilinosWrappers::MPI::Vector> &mechanism)
+{
+  const auto start_time = std::chrono::steady_clock::now();
+  const MPI_Comm communicator = equilibrium.communicator();
+  const auto &dof_handler = equilibrium.dof_handler();
+  const unsigned int n_cells = dof_handler.get_triangulation().n_active_cells();
+
+  // Cell averages of the quadrature-point fields (stresses are discontinuous between cells).
+  std::vector<dealii::Vector<double>> stress(6, dealii::Vector<double>(n_cells));
+  dealii::Vector<double> mean_stress(n_cells), deviatoric_stress(n_cells), stress_ratio(n_cells),
+    plastic_measure(n_cells), void_ratio(n_cells), material_id(n_cells), rank(n_cells);
+  const double this_rank = dealii::Utilities::MPI::this_mpi_process(communicator);
+  for (const auto &cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      const unsigned int index = cell->active_cell_index();
+      const auto data = equilibrium.point_data(cell);
+      Vector6 average = Vector6::Zero();
+      double plastic = 0, voids = 0;
+      for (const auto &point : data)
+      {
+        average += point->converged->stress();
+        plastic += point->converged->plastic_measure();
+        voids += point->converged->void_ratio();
+      }
+      average /= data.size();
+      const dealii::SymmetricTensor<2, 3> continuum = continuum_stress(average);
+      for (unsigned int a = 0; a < 6; ++a)
+        stress[a][index] = continuum[material::voigt_row[a]][material::voigt_column[a]];
+      mean_stress[index] = material::mean_stress(average);
+      deviatoric_stress[index] = material::deviatoric_stress(average);
+      stress_ratio[index] = mean_stress[index] > 0 ? deviatoric_stress[index] / mean_stress[index] : 0.0;
+      plastic_measure[index] = plastic / data.size();
+      void_ratio[index] = voids / data.size();
+      material_id[index] = cell->material_id();
+      rank[index] = this_rank;
+    }
+
+  dealii::DataOut<dim> data_out;
+  data_out.attach_dof_handler(dof_handler);
+  const std::vector<dealii::DataComponentInterpretation::DataComponentInterpretation> vector_field(
+    dim, dealii::DataComponentInterpretation::component_is_part_of_vector);
+  data_out.add_data_vector(equilibrium.displacement(), std::vector<std::string>(dim, "displacement"),
+                           dealii::DataOut<dim>::type_dof_data, vector_field);
+  dealii::TrilinosWrappers::MPI::Vector mechanism_ghosted;
+  if (mechanism)
+  {
+    mechanism_ghosted.reinit(equilibrium.locally_owned_dofs(), equilibrium.locally_relevant_dofs(),
+                             communicator);
+    mechanism_ghosted = *mechanism;
+    data_out.add_data_vector(mechanism_ghosted, std::vector<std::string>(dim, "mechanism"),
+                             dealii::DataOut<dim>::type_dof_data, vector_field);
+  }
+  for (unsigned int a = 0; a < 6; ++a)
+    data_out.add_data_vector(stress[a], stress_names[a], dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(mean_stress, "mean_effective_stress", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(deviatoric_stress, "deviatoric_stress", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(stress_ratio, "stress_ratio", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(plastic_measure, "plastic_measure", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(void_ratio, "void_ratio", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(material_id, "material_id", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(rank, "rank", dealii::DataOut<dim>::type_cell_data);
+  data_out.build_patches(equilibrium.finite_element().degree);
+
+  const std::string stem = numbered("solution-", counter, 4);
+  const unsigned int n_ranks = dealii::Utilities::MPI::n_mpi_processes(communicator);
+  {
+    std::ostringstream piece;
+    data_out.write_vtu(piece);
+    write_file_atomically(directory + "/" + numbered(stem + ".", this_rank, 4) + ".vtu", piece.str());
+  }
+  const std::string record = stem + ".pvtu";
+  if (this_rank == 0)
+  {
+    std::vector<std::string> pieces;
+    for (unsigned int r = 0; r < n_ranks; ++r)
+      pieces.push_back(numbered(stem + ".", r, 4) + ".vtu");
+    std::ostringstream text;
+    data_out.write_pvtu_record(text, pieces);
+    write_file_atomically(directory + "/" + record, text.str());
+  }
+  equilibrium.timings().output += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return record;
+}
+
+template <int dim>
+bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::TrilinosWrappers::MPI::Vector &motion,
+                     const std::string &directory, const std::string &title, bool picture)
+{
+  const MPI_Comm communicator = equilibrium.communicator();
+  const auto &dof_handler = equilibrium.dof_handler();
+  dealii::TrilinosWrappers::MPI::Vector ghosted(equilibrium.locally_owned_dofs(),
+                                                equilibrium.locally_relevant_dofs(),
+                                                communicator);
+  ghosted = motion;
+  // The cell's vertices counter-clockwise (deal.II numbers them lexicographically); in 3D the
+  // picture is the section z = 0 seen from the front: its faces at the back are left out.
+  std::ostringstream rows;
+  rows << std::setprecision(9);
+  for (const auto &cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      if (dim == 3 && cell->center()[2] > cell->diameter())
+        continue;
+      for (const unsigned int v : {0u, 1u, 3u, 2u})
+      {
+        rows << cell->active_cell_index() << ',' << cell->vertex(v)[0] << ',' << cell->vertex(v)[1];
+        for (unsigned int d = 0; d < 2; ++d)
+          rows << ',' << ghosted[cell->vertex_dof_index(v, d)];
+        rows << '\n';
+      }
+    }
+  const std::vector<std::string> parts = dealii::Utilities::MPI::gather(communicator, rows.str(), 0);
+  int drawn = 1;
+  if (dealii::Utilities::MPI::this_mpi_process(communicator) == 0)
+  {
+    std::string text = "# " + title + "\ncell,x,y,ux,uy\n";
+    for (const std::string &part : parts)
+      text += part;
+    const std::string csv = directory + "/mechanism.csv";
+    write_file_atomically(csv, text);
+    if (picture)
+    {
+      const std::string command = "/usr/bin/python3 " SUFFUSION_SOURCE_DIR "/fe_app/scripts/plot_mechanism.py '" +
+                                  csv + "' '" + directory + "/mechanism.png'";
+      drawn = std::system(command.c_str()) == 0 ? 1 : 0;
+      if (!drawn)
+        std::cerr << "warning: mechanism.png not drawn (" << command << " failed); mechanism.csv has the data\n";
+    }
+  }
+  return dealii::Utilities::MPI::broadcast(communicator, drawn, 0) == 1;
+}
+
+template std::string write_solution(Equilibrium<2> &, const std::string &, unsigned int,
+                                    const std::optional<dealii::TrilinosWrappers::MPI::Vector> &);
+template std::string write_solution(Equilibrium<3> &, const std::string &, unsigned int,
+                                    const std::optional<dealii::TrilinosWrappers::MPI::Vector> &);
+template bool write_mechanism(const Equilibrium<2> &, const dealii::TrilinosWrappers::MPI::Vector &,
+                              const std::string &, const std::string &, bool);
+template bool write_mechanism(const Equilibrium<3> &, const dealii::TrilinosWrappers::MPI::Vector &,
+                              const std::string &, const std::string &, bool);
+}  // namespace suffusion::fe

@@ -1,0 +1,333 @@
+#include "scene.h"
+
+#include <deal.II/base/exceptions.h>
+#include <deal.II/base/patterns.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace suffusion::fe
+{
+using dealii::Patterns::Anything;
+using dealii::Patterns::Bool;
+using dealii::Patterns::Double;
+using dealii::Patterns::Integer;
+using dealii::Patterns::List;
+using dealii::Patterns::Map;
+using dealii::Patterns::Selection;
+namespace Convert = dealii::Patterns::Tools;
+
+namespace
+{
+template <typename T>
+T convert(ParameterHandler &prm, const std::string &entry)
+{
+  return Convert::Convert<T>::to_value(prm.get(entry));
+}
+
+/// deal.II's exception text spans many lines with its own source location; a user needs the
+/// one sentence that says what is wrong.
+std::string one_line(const dealii::ExceptionBase &error)
+{
+  std::ostringstream info;
+  error.print_info(info);
+  std::string text = info.str();
+  std::string folded;
+  bool space = false;
+  for (const char c : text)
+  {
+    const bool blank = c == '\n' || c == '\t' || c == ' ';
+    if (blank)
+      space = !folded.empty();
+    else
+    {
+      if (space)
+        folded += ' ';
+      folded += c;
+      space = false;
+    }
+  }
+  if (folded.rfind("The violated condition was:", 0) == 0 || folded.empty())
+    folded = error.get_exc_name();
+  return folded;
+}
+}  // namespace
+
+void GeometryParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Geometry");
+  prm.declare_entry("Source", "gmsh", Selection("gmsh|box"),
+                    "Where the mesh comes from: a gmsh file (MSH 2.2; numbered physical surfaces "
+                    "become material ids, numbered physical curves boundary ids), or a built-in "
+                    "box with material id 1, base id 1, left id 2, right id 3, top id 4 (3D: "
+                    "front 5, back 6).");
+  prm.declare_entry("Mesh file", "", Anything(),
+                    "The gmsh mesh (Source = gmsh), relative to the scene file or the repository "
+                    "root.");
+  prm.declare_entry("Box size", "1, 10", List(Double(0, 1e6), 2, 3),
+                    "Box: its extent along x, y (, z) [m]; the base is at y = 0.");
+  prm.declare_entry("Box cells", "1, 10", List(Integer(1, 10000), 2, 3),
+                    "Box: cells along x, y (, z).");
+  prm.declare_entry("Global refinement", "0", Integer(0, 8),
+                    "Times every cell is split before the run (mesh convergence studies).");
+  prm.declare_entry("Monitor point", "0, 0", List(Double(), 2, 3),
+                    "The point whose displacement is reported and watched for runaway (the "
+                    "crest): the nearest mesh vertex is used.");
+  prm.leave_subsection();
+}
+
+void GeometryParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Geometry");
+  source = prm.get("Source");
+  mesh_file = prm.get("Mesh file");
+  box_size = convert<std::vector<double>>(prm, "Box size");
+  box_cells = convert<std::vector<unsigned int>>(prm, "Box cells");
+  global_refinement = prm.get_integer("Global refinement");
+  monitor_point = convert<std::vector<double>>(prm, "Monitor point");
+  prm.leave_subsection();
+}
+
+void MaterialParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Materials");
+  prm.declare_entry("Cards", "", Map(Integer(0, 255), Anything()),
+                    "The material card of each material id, as 'id: path, id: path'; paths "
+                    "relative to the scene file or the repository root. Every material id of the "
+                    "mesh needs one.");
+  prm.declare_entry("Unit weights", "", Map(Integer(0, 255), Double(0, 1e6)),
+                    "Unit weight [N/m³] of each material id ('id: weight, ...').");
+  prm.leave_subsection();
+}
+
+void MaterialParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Materials");
+  for (const auto &[id, path] : convert<std::map<unsigned int, std::string>>(prm, "Cards"))
+    cards[id] = path;
+  for (const auto &[id, weight] : convert<std::map<unsigned int, double>>(prm, "Unit weights"))
+    unit_weight[id] = weight;
+  prm.leave_subsection();
+}
+
+void BoundaryParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Boundary conditions");
+  prm.declare_entry("Fixed", "1", List(Integer(0, 255)),
+                    "Boundary ids where every displacement component is zero (the base).");
+  prm.declare_entry("Rollers", "2", List(Integer(0, 255)),
+                    "Boundary ids where the displacement normal to the boundary is zero (the "
+                    "sides); the faces must be normal to a coordinate axis.");
+  prm.declare_entry("Periodic x", "", List(Integer(0, 255), 0, 2),
+                    "Two boundary ids whose faces match by a translation along x: the displacement "
+                    "is periodic there (an infinite slope as a periodic layer).");
+  prm.leave_subsection();
+}
+
+void BoundaryParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Boundary conditions");
+  for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Fixed"))
+    fixed.push_back(id);
+  for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Rollers"))
+    rollers.push_back(id);
+  for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Periodic x"))
+    periodic_x.push_back(id);
+  prm.leave_subsection();
+}
+
+void GravityParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Gravity");
+  prm.declare_entry("Slope angle", "0", Double(-60, 60),
+                    "Angle of the x axis to the horizontal [degrees]: gravity is tilted by it "
+                    "(an infinite slope in slope-aligned coordinates). 0: gravity along -y.");
+  prm.declare_entry("Increments", "1", Integer(1, 1000),
+                    "Equal load steps in which gravity is switched on (cut back automatically "
+                    "where Newton fails).");
+  prm.leave_subsection();
+}
+
+void GravityParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Gravity");
+  slope_angle_deg = prm.get_double("Slope angle");
+  increments = prm.get_integer("Increments");
+  prm.leave_subsection();
+}
+
+void StrengthReductionParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Strength reduction");
+  prm.declare_entry("Enabled", "true", Bool(),
+                    "Find the factor of safety after gravity loading.");
+  prm.declare_entry("Tolerance", "0.005", Double(1e-4, 0.5),
+                    "Half-width of the final bracket: the factor of safety is known to within "
+                    "this.");
+  prm.declare_entry("First increment", "0.25", Double(1e-3, 10),
+                    "The first trial is F = 1 + this; the increment doubles until a trial fails, "
+                    "then the bracket is bisected.");
+  prm.declare_entry("Maximum factor", "10", Double(1, 1000),
+                    "Trials stop here: a slope that holds at this F reports it as a lower bound.");
+  prm.declare_entry("Runaway ratio", "100", Double(1, 1e9),
+                    "A trial fails when the monitor point moves by more than this multiple of "
+                    "its displacement under gravity, even where Newton still converges.");
+  prm.leave_subsection();
+}
+
+void StrengthReductionParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Strength reduction");
+  enabled = prm.get_bool("Enabled");
+  tolerance = prm.get_double("Tolerance");
+  first_increment = prm.get_double("First increment");
+  maximum_factor = prm.get_double("Maximum factor");
+  runaway_ratio = prm.get_double("Runaway ratio");
+  prm.leave_subsection();
+}
+
+void SolverParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Solver");
+  prm.declare_entry("Residual tolerance", "1e-8", Double(1e-14, 1e-2),
+                    "Newton has converged when the residual norm is below this times the norm of "
+                    "the full gravity load.");
+  prm.declare_entry("Maximum iterations", "30", Integer(1, 1000),
+                    "Newton iterations per step before the step is cut back.");
+  prm.declare_entry("Line search steps", "4", Integer(0, 20),
+                    "Halvings of a Newton correction that increases the residual.");
+  prm.declare_entry("Minimum step fraction", "1e-3", Double(1e-9, 1),
+                    "A stage's step is halved on failure down to this fraction of its first step; "
+                    "below it the stage has found no equilibrium.");
+  prm.declare_entry("Linear solver", "auto", Selection("auto|direct|gmres-amg"),
+                    "direct: MUMPS (Trilinos Amesos); gmres-amg: GMRES with ML algebraic multigrid "
+                    "given the rigid-body modes; auto: direct in 2D, gmres-amg in 3D.");
+  prm.leave_subsection();
+}
+
+void SolverParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Solver");
+  residual_tolerance = prm.get_double("Residual tolerance");
+  maximum_iterations = prm.get_integer("Maximum iterations");
+  line_search_steps = prm.get_integer("Line search steps");
+  minimum_step_fraction = prm.get_double("Minimum step fraction");
+  linear_solver = prm.get("Linear solver");
+  prm.leave_subsection();
+}
+
+void OutputParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Output");
+  prm.declare_entry("VTU", "true", Bool(), "Write solution-NNNN.pvtu/.vtu for ParaView.");
+  prm.declare_entry("Mechanism picture", "true", Bool(),
+                    "Draw mechanism.png (needs /usr/bin/python3 with matplotlib).");
+  prm.declare_entry("Verbose", "false", Bool(), "Print the residual norm of every Newton iteration.");
+  prm.leave_subsection();
+}
+
+void OutputParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Output");
+  write_vtu = prm.get_bool("VTU");
+  mechanism_picture = prm.get_bool("Mechanism picture");
+  verbose = prm.get_bool("Verbose");
+  prm.leave_subsection();
+}
+
+void Scene::declare(ParameterHandler &prm)
+{
+  prm.declare_entry("Dimension", "2", Integer(2, 3), "2: plane strain; 3: three-dimensional.");
+  prm.declare_entry("Element degree", "2", Integer(1, 3),
+                    "Polynomial degree of the displacement (Q1 locks in plastic flow; see "
+                    "fe_app/README.md).");
+  GeometryParameters::declare(prm);
+  MaterialParameters::declare(prm);
+  BoundaryParameters::declare(prm);
+  GravityParameters::declare(prm);
+  StrengthReductionParameters::declare(prm);
+  SolverParameters::declare(prm);
+  OutputParameters::declare(prm);
+}
+
+std::string resolve_scene_path(const std::string &value, const std::string &scene_directory,
+                               const std::string &scene_file, const std::string &entry)
+{
+  namespace fs = std::filesystem;
+  if (value.empty())
+    throw SceneError(scene_file + ": " + entry + ": no file named");
+  const fs::path path(value);
+  std::vector<fs::path> candidates;
+  if (path.is_absolute())
+    candidates = {path};
+  else
+    candidates = {fs::path(scene_directory) / path, fs::path(SUFFUSION_SOURCE_DIR) / path};
+  for (const fs::path &candidate : candidates)
+    if (fs::is_regular_file(candidate))
+      return candidate.lexically_normal().string();
+  throw SceneError(scene_file + ": " + entry + ": cannot find '" + value +
+                   "' (looked beside the scene and in the repository root)");
+}
+
+Scene Scene::read(const std::string &path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw SceneError(path + ": cannot open the scene file");
+  ParameterHandler prm;
+  declare(prm);
+  try
+  {
+    prm.parse_input(in, path);
+  }
+  catch (const dealii::ExceptionBase &error)
+  {
+    throw SceneError(path + ": " + one_line(error));
+  }
+
+  Scene scene;
+  scene.file = path;
+  scene.directory = std::filesystem::path(path).parent_path().string();
+  scene.dimension = prm.get_integer("Dimension");
+  scene.element_degree = prm.get_integer("Element degree");
+  scene.geometry.parse(prm);
+  scene.materials.parse(prm);
+  scene.boundaries.parse(prm);
+  scene.gravity.parse(prm);
+  scene.strength_reduction.parse(prm);
+  scene.solver.parse(prm);
+  scene.output.parse(prm);
+
+  // Checks that no single pattern can express.
+  const auto fail = [&](const std::string &entry, const std::string &reason) {
+    throw SceneError(path + ": " + entry + ": " + reason);
+  };
+  if (scene.geometry.source == "gmsh")
+    scene.geometry.mesh_file =
+      resolve_scene_path(scene.geometry.mesh_file, scene.directory, path, "Geometry/Mesh file");
+  else
+  {
+    if (scene.geometry.box_size.size() != scene.dimension)
+      fail("Geometry/Box size", "needs " + std::to_string(scene.dimension) + " values");
+    if (scene.geometry.box_cells.size() != scene.dimension)
+      fail("Geometry/Box cells", "needs " + std::to_string(scene.dimension) + " values");
+  }
+  if (scene.geometry.monitor_point.size() != scene.dimension)
+    fail("Geometry/Monitor point", "needs " + std::to_string(scene.dimension) + " coordinates");
+  if (scene.materials.cards.empty())
+    fail("Materials/Cards", "no material card given");
+  for (auto &[id, card] : scene.materials.cards)
+  {
+    card = resolve_scene_path(card, scene.directory, path, "Materials/Cards (id " + std::to_string(id) + ")");
+    if (scene.materials.unit_weight.count(id) == 0)
+      fail("Materials/Unit weights", "no unit weight for material id " + std::to_string(id));
+  }
+  for (const auto &[id, weight] : scene.materials.unit_weight)
+    if (scene.materials.cards.count(id) == 0)
+      fail("Materials/Unit weights", "material id " + std::to_string(id) + " has no card");
+  if (!scene.boundaries.periodic_x.empty() && scene.boundaries.periodic_x.size() != 2)
+    fail("Boundary conditions/Periodic x", "needs two boundary ids");
+  return scene;
+}
+}  // namespace suffusion::fe

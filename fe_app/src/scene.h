@@ -1,0 +1,128 @@
+#pragma once
+// A scene: everything a run needs, read from a deal.II parameter file. Each part declares and
+// parses its own subsection (the style of deal.II's step-44 and of ASPECT), so that
+// `--print-parameters` documents every entry with its default.
+
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/types.h>
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace suffusion::fe
+{
+using dealii::ParameterHandler;
+
+/// A bad scene: the message names the file, the entry and the reason (exit code 2).
+class SceneError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+struct GeometryParameters
+{
+  std::string source;  ///< "gmsh" or "box"
+  std::string mesh_file;  ///< resolved path (gmsh)
+  std::vector<double> box_size;  ///< box: extent in x, y (, z) [m]
+  std::vector<unsigned int> box_cells;  ///< box: cells per direction
+  unsigned int global_refinement = 0;
+  std::vector<double> monitor_point;  ///< where runaway displacement is watched
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct MaterialParameters
+{
+  std::map<dealii::types::material_id, std::string> cards;  ///< resolved card paths
+  std::map<dealii::types::material_id, double> unit_weight;  ///< [N/m³]
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct BoundaryParameters
+{
+  std::vector<dealii::types::boundary_id> fixed;    ///< every displacement component zero
+  std::vector<dealii::types::boundary_id> rollers;  ///< the normal displacement zero
+  /// Two boundary ids whose faces are identified by a translation along x (the infinite slope).
+  std::vector<dealii::types::boundary_id> periodic_x;
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct GravityParameters
+{
+  /// Angle of the ground (x axis) to the horizontal: gravity is tilted by it so that an
+  /// infinite slope can be modelled as a periodic layer in slope-aligned coordinates.
+  double slope_angle_deg = 0;
+  unsigned int increments = 1;
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct StrengthReductionParameters
+{
+  bool enabled = true;
+  double tolerance = 0.005;       ///< half-width of the final bracket of F
+  double first_increment = 0.25;  ///< the first trial is 1 + this; grown until a trial fails
+  double maximum_factor = 10;
+  /// A trial fails when the monitor moves by more than this multiple of its displacement under
+  /// gravity: the mechanism has formed even if Newton still converges.
+  double runaway_ratio = 100;
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct SolverParameters
+{
+  double residual_tolerance = 1e-8;  ///< ‖R‖ relative to the full gravity load
+  unsigned int maximum_iterations = 30;
+  unsigned int line_search_steps = 4;
+  double minimum_step_fraction = 1e-3;  ///< of the stage's first step
+  std::string linear_solver = "auto";   ///< "direct", "gmres-amg" or "auto"
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct OutputParameters
+{
+  bool write_vtu = true;
+  bool mechanism_picture = true;
+  bool verbose = false;  ///< residual norms per Newton iteration
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct Scene
+{
+  std::string file;       ///< the parameter file, as given
+  std::string directory;  ///< its folder: relative paths are looked up there, then in the repository
+  unsigned int dimension = 2;
+  unsigned int element_degree = 2;
+  GeometryParameters geometry;
+  MaterialParameters materials;
+  BoundaryParameters boundaries;
+  GravityParameters gravity;
+  StrengthReductionParameters strength_reduction;
+  SolverParameters solver;
+  OutputParameters output;
+
+  static void declare(ParameterHandler &prm);
+  /// Reads and checks a scene file. Throws SceneError naming the file and the entry.
+  static Scene read(const std::string &path);
+};
+
+/// Resolves a path named in a scene: absolute, relative to the scene's folder, or relative to the
+/// repository root; throws SceneError naming the entry when no such file exists.
+std::string resolve_scene_path(const std::string &value, const std::string &scene_directory,
+                               const std::string &scene_file, const std::string &entry);
+}  // namespace suffusion::fe

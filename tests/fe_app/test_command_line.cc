@@ -1,0 +1,132 @@
+// suffusion-fe as a user meets it: help, version, parameters, bad scenes (exit 2, the file and the
+// entry named, no summary.json), and the same factor of safety on 1 and 2 MPI ranks.
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace
+{
+const std::string executable = SUFFUSION_BINARY_DIR "/bin/suffusion-fe";
+
+struct CommandResult
+{
+  int status;
+  std::string output;
+};
+
+/// Runs a command with both streams captured; `prefix` may be an mpirun invocation.
+CommandResult run(const std::string &arguments, const std::string &prefix = "")
+{
+  // ctest runs the tests of this file as parallel processes: one log per process.
+  const std::string log = testing::TempDir() + "suffusion_fe_log_" + std::to_string(getpid()) + ".txt";
+  const int status = std::system((prefix + executable + " " + arguments + " > " + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {WEXITSTATUS(status), text.str()};
+}
+
+std::string fresh_folder(const std::string &name)
+{
+  const std::string folder = testing::TempDir() + "suffusion_fe_cli_" + name;
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  return folder;
+}
+
+/// A copy of the coarse Griffiths–Lane scene with one line replaced (or added at the end).
+std::string scene_with(const std::string &folder, const std::string &from, const std::string &to)
+{
+  std::ifstream in(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string scene = text.str();
+  if (from.empty())
+    scene += to + "\n";
+  else
+  {
+    const auto at = scene.find(from);
+    if (at == std::string::npos)
+      throw std::runtime_error("no '" + from + "' in the scene");
+    scene.replace(at, from.size(), to);
+  }
+  const std::string path = folder + "/scene.prm";
+  std::ofstream(path) << scene;
+  return path;
+}
+}  // namespace
+
+TEST(CommandLine, HelpVersionAndParameters)
+{
+  const CommandResult help = run("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.output.find("--output"), std::string::npos);
+  const CommandResult version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.output.find("suffusion-fe"), std::string::npos);
+  const CommandResult parameters = run("--print-parameters");
+  EXPECT_EQ(parameters.status, 0);
+  for (const char *entry : {"Mesh file", "Cards", "Unit weights", "Residual tolerance", "Runaway ratio"})
+    EXPECT_NE(parameters.output.find(entry), std::string::npos) << entry;
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("--no-such-option").status, 2);
+}
+
+TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
+{
+  struct Case
+  {
+    std::string name, from, to, expected;
+  };
+  const std::vector<Case> cases = {
+    {"unknown_entry", "", "set No such entry = 1", "No such entry"},
+    {"missing_mesh", "meshes/griffiths_lane_ex1_h1.5.msh", "meshes/none.msh", "Mesh file"},
+    {"not_a_mesh", "meshes/griffiths_lane_ex1_h1.5.msh", "material/cards/griffiths_lane_ex1.json", "Mesh file"},
+    {"missing_card", "material/cards/griffiths_lane_ex1.json", "material/cards/none.json", "Cards"},
+    {"card_fails_checks", "material/cards/griffiths_lane_ex1.json", "fe_app/scenes/k0_column.prm", "Cards"},
+    {"material_without_card", "1: material/cards/griffiths_lane_ex1.json", "7: material/cards/griffiths_lane_ex1.json",
+     "Unit weights"},
+    {"id_without_card", "set Unit weights = 1: 20e3",
+     "set Unit weights = 1: 20e3, 7: 20e3", "Unit weights"},
+    {"bad_number", "set Increments = 2", "set Increments = two", "Increments"},
+    {"bad_monitor", "set Monitor point = 12, 10", "set Monitor point = 12", "Monitor point"},
+  };
+  for (const Case &c : cases)
+  {
+    const std::string folder = fresh_folder(c.name);
+    const std::string scene = scene_with(folder, c.from, c.to);
+    const CommandResult result = run(scene + " --output " + folder + "/out");
+    EXPECT_EQ(result.status, 2) << c.name << ": " << result.output;
+    EXPECT_NE(result.output.find("scene.prm"), std::string::npos) << c.name << ": " << result.output;
+    EXPECT_NE(result.output.find(c.expected), std::string::npos) << c.name << ": " << result.output;
+    EXPECT_FALSE(std::filesystem::exists(folder + "/out/summary.json")) << c.name;
+    EXPECT_EQ(std::count(result.output.begin(), result.output.end(), '\n'), 1) << c.name << ": one line\n"
+                                                                                << result.output;
+  }
+}
+
+TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
+{
+  const std::string folder = fresh_folder("ranks");
+  const std::string scene = SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm";
+  const std::string mpirun = "OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np ";
+  const CommandResult one = run(scene + " --output " + folder + "/one", mpirun + "1 ");
+  ASSERT_EQ(one.status, 0) << one.output;
+  const CommandResult two = run(scene + " --output " + folder + "/two", mpirun + "2 ");
+  ASSERT_EQ(two.status, 0) << two.output;
+  const auto read = [](const std::string &path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json a = read(folder + "/one/summary.json"), b = read(folder + "/two/summary.json");
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_NEAR(a["fos_initial"].get<double>(), b["fos_initial"].get<double>(), 0.005);
+  EXPECT_TRUE(std::filesystem::exists(folder + "/two/solution-0000.0001.vtu"));
+}

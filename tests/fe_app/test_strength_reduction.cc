@@ -1,0 +1,84 @@
+// Strength reduction on CI-sized meshes: the Griffiths–Lane slope, the cohesionless infinite
+// slope (every surface point at the apex of Mohr–Coulomb), and a trial above the factor of safety
+// that must fail, not hang.
+
+#include "simulation.h"
+#include "equilibrium.h"
+#include "geometry.h"
+#include "stages.h"
+
+#include <deal.II/base/conditional_ostream.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+using namespace suffusion::fe;
+
+namespace
+{
+std::string output_folder(const std::string &name)
+{
+  const std::string folder = testing::TempDir() + "suffusion_fe_" + name;
+  std::filesystem::remove_all(folder);
+  return folder;
+}
+}  // namespace
+
+TEST(StrengthReduction, CoarseGriffithsLaneSlopeGivesTheirFactorOfSafety)
+{
+  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
+  const std::string folder = output_folder("griffiths_lane");
+  const nlohmann::json summary = run_scene(scene, folder, MPI_COMM_WORLD);
+  ASSERT_TRUE(summary["fos_initial"].is_number());
+  const double fos = summary["fos_initial"];
+  EXPECT_GE(fos, 1.30);
+  EXPECT_LE(fos, 1.50);  // their FE 1.4, Bishop–Morgenstern 1.38
+  const double lower = summary["fos_bracket"][0], upper = summary["fos_bracket"][1];
+  EXPECT_LE(upper - lower, 2 * 0.005 + 1e-12);
+  EXPECT_TRUE(std::filesystem::exists(folder + "/summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(folder + "/solution-0000.pvtu"));
+  EXPECT_TRUE(std::filesystem::exists(folder + "/mechanism.csv"));
+}
+
+TEST(StrengthReduction, CohesionlessInfiniteSlopeGivesTanPhiOverTanBeta)
+{
+  const Scene scene = Scene::read(SUFFUSION_SOURCE_DIR "/fe_app/scenes/infinite_slope.prm");
+  Scene quiet = scene;
+  quiet.output.mechanism_picture = false;
+  const nlohmann::json summary = run_scene(quiet, output_folder("infinite_slope"), MPI_COMM_WORLD);
+  ASSERT_TRUE(summary["fos_initial"].is_number());
+  const double exact = std::tan(30 * M_PI / 180) / std::tan(20 * M_PI / 180);
+  EXPECT_NEAR(summary["fos_initial"].get<double>(), exact, 0.005 + 1e-9);
+}
+
+TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
+{
+  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
+  const MaterialSet materials(scene);
+  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
+  create_mesh(scene, triangulation);
+  Equilibrium<2> equilibrium(scene, triangulation, materials);
+  dealii::ConditionalOStream quiet(std::cout, false);
+  ASSERT_TRUE(apply_gravity(scene, equilibrium, quiet));
+
+  // F = 1.45 lies above the slope's factor of safety (≈ 1.40): the trial must stop on its own
+  // minimum step, with the equilibrium it had reached below the factor of safety.
+  const auto start = std::chrono::steady_clock::now();
+  const ContinuationResult result = continue_parameter(
+    1.0, 1.45, 0.45, 0.0025, scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
+      const MaterialSet reduced = materials.with_strength_reduced(factor);
+      StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
+      if (outcome.converged)
+        equilibrium.accept_step();
+      return outcome;
+    });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_FALSE(result.reached);
+  EXPECT_GT(result.value, 1.30);
+  EXPECT_LT(result.value, 1.45);
+  EXPECT_LT(result.failed_at - result.value, 0.005);
+  EXPECT_LT(seconds, 60);
+}
