@@ -10,7 +10,11 @@
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/lac/trilinos_precondition.h>
 #include <deal.II/lac/trilinos_solver.h>
+#include <deal.II/fe/mapping_q1.h>
 #include <deal.II/numerics/vector_tools.h>
+
+#include <Epetra_MultiVector.h>
+#include <Teuchos_ParameterList.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -23,6 +27,45 @@ namespace
 double seconds_since(const std::chrono::steady_clock::time_point &start)
 {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// The rigid-body motions of an elastic body (dim translations and dim(dim−1)/2 rotations about
+/// the origin) at every locally owned dof, by column: the near-null space that smoothed
+/// aggregation needs for elasticity. deal.II 9.4's AMG wrapper takes only 0/1 masks, enough for
+/// translations but not for rotations, so the modes go to ML through its parameter list.
+template <int dim>
+std::unique_ptr<Epetra_MultiVector> rigid_body_modes(const dealii::DoFHandler<dim> &dof_handler,
+                                                     const dealii::IndexSet &locally_owned,
+                                                     const Epetra_Map &row_map)
+{
+  const unsigned int n_modes = dim == 2 ? 3 : 6;
+  auto modes = std::make_unique<Epetra_MultiVector>(row_map, n_modes);
+  std::map<dealii::types::global_dof_index, dealii::Point<dim>> points;
+  dealii::DoFTools::map_dofs_to_support_points(dealii::MappingQ1<dim>(), dof_handler, points);
+  std::vector<dealii::types::global_dof_index> dofs(dof_handler.get_fe().n_dofs_per_cell());
+  for (const auto &cell : dof_handler.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      cell->get_dof_indices(dofs);
+      for (unsigned int i = 0; i < dofs.size(); ++i)
+      {
+        if (!locally_owned.is_element(dofs[i]))
+          continue;
+        const int row = row_map.LID(static_cast<int>(dofs[i]));
+        const unsigned int c = dof_handler.get_fe().system_to_component_index(i).first;
+        const dealii::Point<dim> &x = points.at(dofs[i]);
+        for (unsigned int d = 0; d < dim; ++d)
+          (*modes)[d][row] = c == d ? 1.0 : 0.0;
+        // Rotations: about z (x, y), and in 3D about x (y, z) and about y (z, x).
+        (*modes)[dim][row] = c == 0 ? -x[1] : (c == 1 ? x[0] : 0.0);
+        if (dim == 3)
+        {
+          (*modes)[4][row] = c == 1 ? -x[dim - 1] : (c == 2 ? x[1] : 0.0);
+          (*modes)[5][row] = c == 2 ? -x[0] : (c == 0 ? x[dim - 1] : 0.0);
+        }
+      }
+    }
+  return modes;
 }
 
 /// The unit normal of a boundary face, which must lie along a coordinate axis for rollers.
@@ -205,7 +248,11 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   std::vector<const material::MaterialState *> start(n_points);
   std::vector<material::MaterialState *> end(n_points);
   std::vector<Matrix6> tangents(n_points);
-  std::vector<Vector6> shape_strain(dofs_per_cell), tangent_shape_strain(dofs_per_cell);
+  using Strain = StrainSpace<dim>;
+  std::vector<typename Strain::Vector> shape_strain(dofs_per_cell), tangent_shape_strain(dofs_per_cell);
+  std::vector<unsigned int> shape_component(dofs_per_cell);
+  for (unsigned int i = 0; i < dofs_per_cell; ++i)
+    shape_component[i] = fe_.system_to_component_index(i).first;
   const dealii::Tensor<1, dim> gravity = body_force_direction();
 
   bool accepted = true;
@@ -241,21 +288,21 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
     for (unsigned int q = 0; q < n_points; ++q)
     {
       const double JxW = fe_values.JxW(q);
-      const Vector6 &stress = end[q]->stress();
+      const typename Strain::Vector stress = Strain::restrict(end[q]->stress());
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
-        shape_strain[i] = material_strain(fe_values[displacement].symmetric_gradient(i, q));
+        shape_strain[i] = Strain::shape_strain(shape_component[i], fe_values.shape_grad(i, q));
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
       {
         // Unbalanced force F_ext − F_int. In the laws' convention the internal work is
         // σ_m · ε_m(φ_i): both signs flip, so it equals deal.II's σ : ε(φ_i).
-        const unsigned int component = fe_.system_to_component_index(i).first;
-        cell_rhs(i) += (fe_values.shape_value(i, q) * unit_weight * gravity[component] -
+        cell_rhs(i) += (fe_values.shape_value(i, q) * unit_weight * gravity[shape_component[i]] -
                         shape_strain[i].dot(stress)) * JxW;
       }
       if (tangent)
       {
+        const typename Strain::Matrix tangent_part = Strain::restrict(tangents[q]);
         for (unsigned int j = 0; j < dofs_per_cell; ++j)
-          tangent_shape_strain[j] = tangents[q] * shape_strain[j];
+          tangent_shape_strain[j] = tangent_part * shape_strain[j];
         for (unsigned int i = 0; i < dofs_per_cell; ++i)
           for (unsigned int j = 0; j < dofs_per_cell; ++j)
             cell_matrix(i, j) += shape_strain[i].dot(tangent_shape_strain[j]) * JxW;
@@ -291,18 +338,26 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
   else
   {
     // The tangent of non-associated plasticity is not symmetric: GMRES, with ML's smoothed
-    // aggregation on the translations as near-null space.
+    // aggregation on the rigid-body modes as near-null space.
     dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
-    dealii::DoFTools::extract_constant_modes(dof_handler_, dealii::ComponentMask(dim, true), data.constant_modes);
     data.elliptic = true;
     data.higher_order_elements = fe_.degree > 1;
     data.smoother_sweeps = 2;
     data.aggregation_threshold = 0.02;
+    Teuchos::ParameterList parameters;
+    std::unique_ptr<Epetra_MultiVector> translations;
+    data.set_parameters(parameters, translations, system_matrix_);
+    const std::unique_ptr<Epetra_MultiVector> modes =
+      rigid_body_modes(dof_handler_, locally_owned_, system_matrix_.trilinos_matrix().RowMap());
+    parameters.set("null space: type", "pre-computed");
+    parameters.set("null space: dimension", modes->NumVectors());
+    parameters.set("null space: vectors", modes->Values());
     dealii::TrilinosWrappers::PreconditionAMG preconditioner;
-    preconditioner.initialize(system_matrix_, data);
+    preconditioner.initialize(system_matrix_, parameters);
     dealii::SolverControl control(2000, 1e-10 * system_rhs_.l2_norm());
     dealii::SolverGMRES<Vector> solver(control, dealii::SolverGMRES<Vector>::AdditionalData(200));
     solver.solve(system_matrix_, correction, system_rhs_, preconditioner);
+    linear_iterations_total_ += control.last_step();
   }
   constraints_.distribute(correction);
   timings_.linear_solve += seconds_since(start_time);

@@ -89,6 +89,10 @@ public:
   dealii::types::global_dof_index n_dofs() const { return dof_handler_.n_dofs(); }
   Timings &timings() { return timings_; }
   unsigned int newton_iterations_total() const { return newton_iterations_total_; }
+  /// Krylov iterations summed over all solves (0 with the direct solver).
+  unsigned int linear_iterations_total() const { return linear_iterations_total_; }
+  /// "direct" or "gmres-amg": the scene's choice, with "auto" resolved.
+  const std::string &linear_solver() const { return linear_solver_; }
   MPI_Comm communicator() const { return communicator_; }
 
   /// Assembles the residual (as the unbalanced force F_ext − F_int) at a displacement increment and,
@@ -130,7 +134,7 @@ private:
   /// The monitor's (component, dof) pairs that this rank owns.
   std::vector<std::pair<unsigned int, dealii::types::global_dof_index>> monitor_dofs_;
   Timings timings_;
-  unsigned int newton_iterations_total_ = 0;
+  unsigned int newton_iterations_total_ = 0, linear_iterations_total_ = 0;
   std::string linear_solver_;
 };
 

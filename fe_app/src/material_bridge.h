@@ -54,6 +54,47 @@ private:
 template <int dim>
 Vector6 material_strain(const dealii::SymmetricTensor<2, dim> &strain);
 
+/// The strain components a displacement field in `dim` dimensions can produce, in the laws'
+/// convention: 11 22 12 in plane strain, all six in 3D. Assembly works in this space so that
+/// plane strain does not carry the three components that are zero.
+template <int dim>
+struct StrainSpace
+{
+  static constexpr int size = dim == 2 ? 3 : 6;
+  using Vector = Eigen::Matrix<double, size, 1>;
+  using Matrix = Eigen::Matrix<double, size, size>;
+  /// Their places in the laws' Voigt vectors.
+  static constexpr int voigt(int a) { return dim == 2 ? (a == 2 ? 3 : a) : a; }
+
+  /// The strain of a shape function of displacement component `component` with gradient
+  /// `gradient` (deal.II, tension positive) in the laws' convention (engineering shears).
+  static Vector shape_strain(unsigned int component, const dealii::Tensor<1, dim> &gradient)
+  {
+    Vector strain;
+    for (int a = 0; a < size; ++a)
+    {
+      const unsigned int i = material::voigt_row[voigt(a)], j = material::voigt_column[voigt(a)];
+      strain[a] = -((component == i ? gradient[j] : 0.0) + (i != j && component == j ? gradient[i] : 0.0));
+    }
+    return strain;
+  }
+  static Vector restrict(const Vector6 &stress)
+  {
+    Vector part;
+    for (int a = 0; a < size; ++a)
+      part[a] = stress[voigt(a)];
+    return part;
+  }
+  static Matrix restrict(const Matrix6 &tangent)
+  {
+    Matrix part;
+    for (int a = 0; a < size; ++a)
+      for (int b = 0; b < size; ++b)
+        part(a, b) = tangent(voigt(a), voigt(b));
+    return part;
+  }
+};
+
 /// The 3×3 effective stress of a law (compression positive) in deal.II's convention (tension
 /// positive), always three-dimensional so that plane strain keeps σ_zz.
 dealii::SymmetricTensor<2, 3> continuum_stress(const Vector6 &stress);

@@ -95,6 +95,8 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 
   Timings timings = equilibrium.timings();
   summary["newton_iterations_total"] = equilibrium.newton_iterations_total();
+  summary["linear_solver"] = equilibrium.linear_solver();
+  summary["linear_iterations_total"] = equilibrium.linear_iterations_total();
   summary["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   summary["timings"] = {{"material_updates", timings.material_updates}, {"assembly", timings.assembly},
                         {"linear_solve", timings.linear_solve}, {"output", timings.output}};

@@ -29,8 +29,15 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
   result.value = from;
   double step = std::min(first_step, to - from);
   double last_step = 0;
+  // A value that failed is not tried again from a state closer to it with the same step: the
+  // next tries bisect between the last converged value and it.
+  double known_failure = HUGE_VAL;
   while (result.value < to)
   {
+    if (result.value + step >= known_failure)
+      step = 0.5 * (known_failure - result.value);
+    if (step < minimum_step)
+      return result;
     // The last step lands exactly on the target, and no step leaves a sliver behind it.
     double next = result.value + step;
     if (next > to - 0.01 * step)
@@ -49,10 +56,8 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
     }
     ++result.cutbacks;
     result.reason = outcome.reason;
-    result.failed_at = next;
+    result.failed_at = known_failure = next;
     step = 0.5 * (next - result.value);
-    if (step < minimum_step)
-      return result;
   }
   result.reached = true;
   return result;

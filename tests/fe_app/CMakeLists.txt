@@ -5,8 +5,9 @@ add_executable(test_fe_app
   test_main.cc
   test_equilibrium.cc
   test_strength_reduction.cc
+  test_chang_hicher_element.cc
 )
-target_link_libraries(test_fe_app suffusion_fe GTest::gtest)
+target_link_libraries(test_fe_app suffusion_fe suffusion_point_driver GTest::gtest)
 target_compile_definitions(test_fe_app PRIVATE
   SUFFUSION_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
   SUFFUSION_BINARY_DIR="${CMAKE_BINARY_DIR}")

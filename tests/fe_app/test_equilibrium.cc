@@ -21,24 +21,25 @@ using namespace suffusion::fe;
 namespace
 {
 /// A scene with its mesh and laws, ready to solve.
+template <int dim>
 struct Problem
 {
-  explicit Problem(const std::string &file, unsigned int refinement = 0)
-    : scene(read(file, refinement)), materials(scene), triangulation(MPI_COMM_WORLD)
+  explicit Problem(const std::string &file, const std::string &linear_solver = "auto")
+    : scene(read(file, linear_solver)), materials(scene), triangulation(MPI_COMM_WORLD)
   {
     create_mesh(scene, triangulation);
-    equilibrium = std::make_unique<Equilibrium<2>>(scene, triangulation, materials);
+    equilibrium = std::make_unique<Equilibrium<dim>>(scene, triangulation, materials);
   }
-  static Scene read(const std::string &file, unsigned int refinement)
+  static Scene read(const std::string &file, const std::string &linear_solver)
   {
     Scene scene = Scene::read(file);
-    scene.geometry.global_refinement = refinement;
+    scene.solver.linear_solver = linear_solver;
     return scene;
   }
   Scene scene;
   MaterialSet materials;
-  dealii::parallel::distributed::Triangulation<2> triangulation;
-  std::unique_ptr<Equilibrium<2>> equilibrium;
+  dealii::parallel::distributed::Triangulation<dim> triangulation;
+  std::unique_ptr<Equilibrium<dim>> equilibrium;
 };
 
 const std::string shipped(const std::string &name)
@@ -50,17 +51,19 @@ const std::string test_scene(const std::string &name)
 {
   return SUFFUSION_TEST_SCENES "/" + name;
 }
-}  // namespace
 
-TEST(GravityColumn, LevelGroundGivesTheExactVerticalAndHorizontalStresses)
+/// Gravity on an elastic column with rollers on its sides: the largest errors of σ_v against
+/// γ (H − y) and of σ_h / σ_v against ν/(1−ν) (shears against zero), over every quadrature point.
+template <int dim>
+std::pair<double, double> column_errors(const std::string &file, const std::string &linear_solver)
 {
-  Problem problem(shipped("k0_column.prm"));
+  Problem<dim> problem(file, linear_solver);
   dealii::ConditionalOStream quiet(std::cout, false);
-  ASSERT_TRUE(apply_gravity(problem.scene, *problem.equilibrium, quiet));
-
+  if (!apply_gravity(problem.scene, *problem.equilibrium, quiet))
+    return {HUGE_VAL, HUGE_VAL};
   const double unit_weight = 20e3, height = 10, poisson = 0.3;
-  dealii::FEValues<2> fe_values(problem.equilibrium->finite_element(), problem.equilibrium->quadrature(),
-                                dealii::update_quadrature_points);
+  dealii::FEValues<dim> fe_values(problem.equilibrium->finite_element(), problem.equilibrium->quadrature(),
+                                  dealii::update_quadrature_points);
   double worst_vertical = 0, worst_ratio = 0;
   for (const auto &cell : problem.equilibrium->dof_handler().active_cell_iterators())
     if (cell->is_locally_owned())
@@ -72,22 +75,42 @@ TEST(GravityColumn, LevelGroundGivesTheExactVerticalAndHorizontalStresses)
         const Vector6 &stress = data[q]->converged->stress();  // compression positive
         const double expected = unit_weight * (height - fe_values.quadrature_point(q)[1]);
         worst_vertical = std::max(worst_vertical, std::abs(stress[1] - expected) / (unit_weight * height));
-        worst_ratio = std::max(worst_ratio, std::abs(stress[0] / stress[1] - poisson / (1 - poisson)));
-        EXPECT_NEAR(stress[2], poisson * (stress[0] + stress[1]), 1e-6 * unit_weight * height);  // plane strain
-        EXPECT_NEAR(stress[3], 0, 1e-9 * unit_weight * height);
+        for (const unsigned int horizontal : {0u, 2u})
+          worst_ratio = std::max(worst_ratio, std::abs(stress[horizontal] / stress[1] - poisson / (1 - poisson)));
+        for (unsigned int shear = 3; shear < 6; ++shear)
+          worst_ratio = std::max(worst_ratio, std::abs(stress[shear]) / (unit_weight * height));
       }
     }
-  EXPECT_LT(worst_vertical, 1e-10);
-  EXPECT_LT(worst_ratio, 1e-10);
+  return {worst_vertical, worst_ratio};
+}
+}  // namespace
+
+TEST(GravityColumn, LevelGroundGivesTheExactVerticalAndHorizontalStresses)
+{
+  // Plane strain: σ_zz = ν (σ_xx + σ_yy) = ν/(1−ν) σ_v as well.
+  const auto [vertical, ratio] = column_errors<2>(shipped("k0_column.prm"), "direct");
+  EXPECT_LT(vertical, 1e-10);
+  EXPECT_LT(ratio, 1e-10);
+}
+
+TEST(GravityColumn, ThreeDimensionalColumnIsExactWithTheDirectAndTheMultigridSolver)
+{
+  for (const char *solver : {"direct", "gmres-amg"})
+  {
+    const auto [vertical, ratio] = column_errors<3>(test_scene("column_3d.prm"), solver);
+    // GMRES stops at a relative residual of 1e-10: the stresses are that exact, not more.
+    EXPECT_LT(vertical, 1e-8) << solver;
+    EXPECT_LT(ratio, 1e-8) << solver;
+  }
 }
 
 namespace
 {
 /// A plastic state of the coarse Griffiths–Lane slope: gravity, then a strength-reduced law
 /// halfway to equilibrium, so that many points sit on the yield surface or its edges.
-struct PlasticSlope : Problem
+struct PlasticSlope : Problem<2>
 {
-  PlasticSlope() : Problem(test_scene("griffiths_lane_coarse.prm")), reduced(materials.with_strength_reduced(1.3))
+  PlasticSlope() : Problem<2>(test_scene("griffiths_lane_coarse.prm")), reduced(materials.with_strength_reduced(1.3))
   {
     dealii::ConditionalOStream quiet(std::cout, false);
     if (!apply_gravity(scene, *equilibrium, quiet))
@@ -150,7 +173,7 @@ TEST(Tangent, AssembledTangentMatchesFiniteDifferencesOfTheResidualInAPlasticSta
 
 TEST(Newton, ConvergesQuadraticallyOnAnElastoPlasticStep)
 {
-  Problem problem(test_scene("griffiths_lane_coarse.prm"));
+  Problem<2> problem(test_scene("griffiths_lane_coarse.prm"));
   Equilibrium<2> &equilibrium = *problem.equilibrium;
   StepOutcome first = equilibrium.solve_step({0.5, &problem.materials});
   ASSERT_TRUE(first.converged);

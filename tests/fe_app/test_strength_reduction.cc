@@ -9,6 +9,10 @@
 
 #include <deal.II/base/conditional_ostream.h>
 
+#include <suffusion/material/mohr_coulomb.hpp>
+
+#include <Eigen/Eigenvalues>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -81,4 +85,40 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
   EXPECT_LT(result.value, 1.45);
   EXPECT_LT(result.failed_at - result.value, 0.005);
   EXPECT_LT(seconds, 60);
+}
+
+TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSafety)
+{
+  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_tension_cutoff.prm");
+  const MaterialSet materials(scene);
+  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
+  create_mesh(scene, triangulation);
+  Equilibrium<2> equilibrium(scene, triangulation, materials);
+  dealii::ConditionalOStream quiet(std::cout, false);
+  const auto gravity = apply_gravity(scene, equilibrium, quiet);
+  ASSERT_TRUE(gravity);
+
+  // Gravity alone already pulls points near the crest onto the cut-off (zero confinement).
+  unsigned int on_cutoff = 0;
+  for (const auto &cell : equilibrium.dof_handler().active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : equilibrium.point_data(cell))
+      {
+        const auto &state = dynamic_cast<const suffusion::material::MohrCoulombState &>(*data->converged);
+        if (state.last_return() == suffusion::material::MohrCoulombReturn::tension_cutoff)
+        {
+          ++on_cutoff;
+          // No principal stress is tensile there (compression positive).
+          const Eigen::SelfAdjointEigenSolver<suffusion::material::Matrix3> principal(
+            suffusion::material::stress_tensor(state.stress()));
+          EXPECT_GE(principal.eigenvalues().minCoeff(), -1e-6 * 20e3);
+        }
+      }
+  EXPECT_GT(on_cutoff, 0u);
+
+  const StrengthReductionResult reduction = reduce_strength(scene, equilibrium, gravity->norm(), quiet);
+  ASSERT_TRUE(reduction.upper);
+  // Tensile strength only adds to the resistance: no more than the slope with it (≈ 1.40).
+  EXPECT_GT(reduction.factor_of_safety(), 1.2);
+  EXPECT_LT(reduction.factor_of_safety(), 1.44);
 }
