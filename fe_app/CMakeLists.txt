@@ -10,6 +10,7 @@ add_library(suffusion_fe STATIC
   src/equilibrium.cc
   src/stages.cc
   src/output.cc
+  src/fields.cc
   src/simulation.cc
 )
 target_include_directories(suffusion_fe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -23,4 +24,4 @@ add_executable(suffusion-fe src/main.cc)
 target_link_libraries(suffusion-fe suffusion_fe CLI11::CLI11)
 deal_ii_setup_target(suffusion-fe)
 
-# add_subdirectory(bench)
+add_subdirectory(bench)

@@ -80,7 +80,8 @@ int axis_of_normal(const dealii::Tensor<1, dim> &normal)
 }  // namespace
 
 template <int dim>
-Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials)
+Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials,
+                              const PorePressureField<dim> &pore_pressure)
   : scene_(scene)
   , communicator_(triangulation.get_communicator())
   , triangulation_(triangulation)
@@ -88,6 +89,7 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   , quadrature_(scene.element_degree + 1)
   , dof_handler_(triangulation)
   , materials_(&materials)
+  , pore_pressure_(pore_pressure)
 {
   linear_solver_ = scene.solver.linear_solver == "auto" ? (dim == 2 ? "direct" : "gmres-amg")
                                                          : scene.solver.linear_solver;
@@ -105,6 +107,8 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   increment_.reinit(locally_owned_, communicator_);
   reference_displacement_.reinit(locally_owned_, communicator_);
   last_accepted_increment_.reinit(locally_owned_, communicator_);
+  saved_displacement_.reinit(locally_owned_, communicator_);
+  saved_increment_.reinit(locally_owned_, communicator_);
   displacement_ghosted_.reinit(locally_owned_, locally_relevant_, communicator_);
   increment_ghosted_.reinit(locally_owned_, locally_relevant_, communicator_);
 
@@ -164,18 +168,50 @@ void Equilibrium<dim>::setup_constraints()
 template <int dim>
 void Equilibrium<dim>::setup_states()
 {
+  dealii::FEValues<dim> fe_values(fe_, quadrature_, dealii::update_quadrature_points);
   for (const auto &cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
+      fe_values.reinit(cell);
       point_data_.initialize(cell, quadrature_.size());
       const material::MaterialLaw &law = materials_->law(cell->material_id());
-      for (const auto &data : point_data_.get_data(cell))
+      const auto data = point_data_.get_data(cell);
+      for (unsigned int q = 0; q < data.size(); ++q)
       {
-        data->converged = law.create_state(Vector6::Zero());
-        data->trial = data->converged->clone();
-        data->reference = data->converged->clone();
+        const dealii::Point<dim> &x = fe_values.quadrature_point(q);
+        data[q]->converged = law.create_state(Vector6::Zero());
+        data[q]->trial = data[q]->converged->clone();
+        data[q]->reference = data[q]->converged->clone();
+        data[q]->saved = data[q]->converged->clone();
+        for (unsigned int d = 0; d < dim; ++d)
+          data[q]->position[d] = x[d];
+        data[q]->pore_pressure = pore_pressure_.value(x);
+        data[q]->unit_weight = pore_pressure_.saturated(x)
+                                 ? scene_.materials.saturated_unit_weight.at(cell->material_id())
+                                 : scene_.materials.unit_weight.at(cell->material_id());
       }
     }
+}
+
+template <int dim>
+std::pair<double, bool> Equilibrium<dim>::set_eroded_fraction(const ErodedFractionField<dim> &field, double time)
+{
+  double largest = 0;
+  bool admissible = true;
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+      {
+        dealii::Point<dim> x;
+        for (unsigned int d = 0; d < dim; ++d)
+          x[d] = data->position[d];
+        const double fe = field.value(x, cell->material_id(), time);
+        admissible = admissible && fe >= 0 && fe < 1;
+        data->eroded_fraction = fe;
+        largest = std::max(largest, fe);
+      }
+  return {dealii::Utilities::MPI::max(largest, communicator_),
+          dealii::Utilities::MPI::min(admissible ? 1 : 0, communicator_) == 1};
 }
 
 template <int dim>
@@ -254,6 +290,9 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   for (unsigned int i = 0; i < dofs_per_cell; ++i)
     shape_component[i] = fe_.system_to_component_index(i).first;
   const dealii::Tensor<1, dim> gravity = body_force_direction();
+  dealii::FEFaceValues<dim> face_values(fe_, dealii::QGauss<dim - 1>(fe_.degree + 1),
+                                        dealii::update_values | dealii::update_quadrature_points |
+                                          dealii::update_normal_vectors | dealii::update_JxW_values);
 
   bool accepted = true;
   for (const auto &cell : dof_handler_.active_cell_iterators())
@@ -282,13 +321,17 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
       break;
     }
 
-    const double unit_weight = request.gravity_factor * scene_.materials.unit_weight.at(cell->material_id());
     cell_matrix = 0;
     cell_rhs = 0;
     for (unsigned int q = 0; q < n_points; ++q)
     {
       const double JxW = fe_values.JxW(q);
-      const typename Strain::Vector stress = Strain::restrict(end[q]->stress());
+      // Total stress σ' + u_w I (compression positive); u_w grows with the self weight.
+      Vector6 total_stress = end[q]->stress();
+      for (unsigned int d = 0; d < 3; ++d)
+        total_stress[d] += request.gravity_factor * data[q]->pore_pressure;
+      const typename Strain::Vector stress = Strain::restrict(total_stress);
+      const double unit_weight = request.gravity_factor * data[q]->unit_weight;
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
         shape_strain[i] = Strain::shape_strain(shape_component[i], fe_values.shape_grad(i, q));
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
@@ -308,6 +351,7 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
             cell_matrix(i, j) += shape_strain[i].dot(tangent_shape_strain[j]) * JxW;
       }
     }
+    add_reservoir_load(cell, request.gravity_factor, face_values, cell_rhs);
     cell->get_dof_indices(dof_indices);
     if (tangent)
       constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
@@ -321,6 +365,33 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   timings_.material_updates += material_time;
   timings_.assembly += seconds_since(start_time) - material_time;
   return dealii::Utilities::MPI::min(accepted ? 1 : 0, communicator_) == 1;
+}
+
+template <int dim>
+void Equilibrium<dim>::add_reservoir_load(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+                                          double gravity_factor, dealii::FEFaceValues<dim> &face_values,
+                                          dealii::Vector<double> &cell_rhs) const
+{
+  const auto &reservoir = scene_.pore_pressure.reservoir_boundaries;
+  if (reservoir.empty())
+    return;
+  for (const unsigned int f : cell->face_indices())
+    if (cell->face(f)->at_boundary() &&
+        std::find(reservoir.begin(), reservoir.end(), cell->face(f)->boundary_id()) != reservoir.end())
+    {
+      face_values.reinit(cell, f);
+      for (unsigned int q = 0; q < face_values.n_quadrature_points; ++q)
+      {
+        // Free water pushes on the face: the traction is −u_w n (n the outward normal).
+        const double pressure = gravity_factor * pore_pressure_.value(face_values.quadrature_point(q));
+        for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i)
+        {
+          const unsigned int component = fe_.system_to_component_index(i).first;
+          cell_rhs(i) -= pressure * face_values.normal_vector(q)[component] * face_values.shape_value(i, q) *
+                         face_values.JxW(q);
+        }
+      }
+    }
 }
 
 template <int dim>
@@ -468,6 +539,33 @@ void Equilibrium<dim>::remember_reference()
       for (const auto &data : point_data_.get_data(cell))
         data->reference->assign(*data->converged);
   reference_displacement_ = displacement_;
+}
+
+template <int dim>
+void Equilibrium<dim>::save()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+        data->saved->assign(*data->converged);
+  saved_displacement_ = displacement_;
+  saved_increment_ = last_accepted_increment_;
+}
+
+template <int dim>
+void Equilibrium<dim>::restore()
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+      {
+        data->converged->assign(*data->saved);
+        data->trial->assign(*data->saved);
+      }
+  displacement_ = saved_displacement_;
+  displacement_ghosted_ = displacement_;
+  last_accepted_increment_ = saved_increment_;
+  increment_ = 0;
 }
 
 template <int dim>

@@ -6,6 +6,7 @@
 // the end states. A step either converges (then accept_step makes it the new start) or reports why
 // not, and the stage that asked for it cuts its step back: nothing here aborts a run.
 
+#include "fields.h"
 #include "material_bridge.h"
 #include "scene.h"
 
@@ -14,6 +15,7 @@
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -54,8 +56,10 @@ public:
   using Vector = dealii::TrilinosWrappers::MPI::Vector;
 
   /// Distributes the degrees of freedom, builds the constraints and the matrix, and creates a
-  /// state at zero stress at every quadrature point with the law of its cell's material id.
-  Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials);
+  /// state at zero stress at every quadrature point with the law of its cell's material id, its
+  /// pore pressure and its unit weight (dry or saturated).
+  Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials,
+              const PorePressureField<dim> &pore_pressure);
 
   /// Newton iterations towards equilibrium at the requested load, from the converged state. The
   /// first iterate is `extrapolation` times the last accepted increment (0: no motion): near
@@ -65,9 +69,16 @@ public:
   void accept_step();
   /// Displacements back to zero, stresses and histories kept (after gravity loading).
   void reset_displacement();
+  /// Sets fe at every quadrature point for the next step from the field at time t; returns the
+  /// largest fe in the mesh and whether every value lies in [0, 1) (collective).
+  std::pair<double, bool> set_eroded_fraction(const ErodedFractionField<dim> &field, double time);
   /// Strength reduction's reference: remember the converged state, and return to it.
   void remember_reference();
   void return_to_reference();
+  /// A second copy for what a whole strength reduction must leave as it found (the erosion goes
+  /// on from there).
+  void save();
+  void restore();
 
   /// Displacement of the monitor vertex, with the current step's increment if asked (collective).
   dealii::Tensor<1, dim> monitor_displacement(bool with_increment = false) const;
@@ -112,6 +123,9 @@ private:
   void setup_states();
   void find_monitor();
   void solve_linear(Vector &correction);
+  /// The water pressure of a reservoir on the cell's faces of the scene's reservoir boundaries.
+  void add_reservoir_load(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double gravity_factor,
+                          dealii::FEFaceValues<dim> &face_values, dealii::Vector<double> &cell_rhs) const;
   dealii::Tensor<1, dim> body_force_direction() const;
 
   const Scene &scene_;
@@ -125,9 +139,10 @@ private:
   dealii::TrilinosWrappers::SparseMatrix system_matrix_;
   Vector system_rhs_;
   Vector displacement_, displacement_ghosted_, increment_, increment_ghosted_, reference_displacement_,
-    last_accepted_increment_;
+    last_accepted_increment_, saved_displacement_, saved_increment_;
   dealii::CellDataStorage<CellIterator, QuadraturePointData> point_data_;
   const MaterialSet *materials_;
+  const PorePressureField<dim> &pore_pressure_;
   const MaterialSet *step_materials_ = nullptr;  ///< the set the trial states were made with
   double load_scale_ = 1;
   dealii::Point<dim> monitor_vertex_;

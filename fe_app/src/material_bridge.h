@@ -14,6 +14,7 @@
 
 #include <suffusion/material/law.hpp>
 
+#include <array>
 #include <map>
 #include <memory>
 
@@ -27,8 +28,12 @@ struct QuadraturePointData
 {
   std::unique_ptr<material::MaterialState> converged;  ///< at the start of the current step
   std::unique_ptr<material::MaterialState> trial;      ///< the current Newton iterate's end state
-  std::unique_ptr<material::MaterialState> reference;  ///< strength reduction returns here
+  std::unique_ptr<material::MaterialState> reference;  ///< strength reduction's last holding state
+  std::unique_ptr<material::MaterialState> saved;      ///< where a strength reduction started
   double eroded_fraction = 0;                          ///< fe at the end of the current step
+  double pore_pressure = 0;  ///< u_w under the full self weight [Pa, compression positive]
+  double unit_weight = 0;    ///< dry or saturated, by the phreatic surface [N/m³]
+  std::array<double, 3> position{};  ///< where the point is (x, y[, z])
 };
 
 /// The law of every material id, built from the scene's cards; and a copy of the set with every

@@ -51,7 +51,8 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   // Cell averages of the quadrature-point fields (stresses are discontinuous between cells).
   std::vector<dealii::Vector<double>> stress(6, dealii::Vector<double>(n_cells));
   dealii::Vector<double> mean_stress(n_cells), deviatoric_stress(n_cells), stress_ratio(n_cells),
-    plastic_measure(n_cells), void_ratio(n_cells), material_id(n_cells), rank(n_cells);
+    plastic_measure(n_cells), void_ratio(n_cells), eroded_fraction(n_cells), pore_pressure(n_cells),
+    material_id(n_cells), rank(n_cells);
   const double this_rank = dealii::Utilities::MPI::this_mpi_process(communicator);
   for (const auto &cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
@@ -59,12 +60,14 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
       const unsigned int index = cell->active_cell_index();
       const auto data = equilibrium.point_data(cell);
       Vector6 average = Vector6::Zero();
-      double plastic = 0, voids = 0;
+      double plastic = 0, voids = 0, eroded = 0, water = 0;
       for (const auto &point : data)
       {
         average += point->converged->stress();
         plastic += point->converged->plastic_measure();
         voids += point->converged->void_ratio();
+        eroded += point->eroded_fraction;
+        water += point->pore_pressure;
       }
       average /= data.size();
       const dealii::SymmetricTensor<2, 3> continuum = continuum_stress(average);
@@ -75,6 +78,8 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
       stress_ratio[index] = mean_stress[index] > 0 ? deviatoric_stress[index] / mean_stress[index] : 0.0;
       plastic_measure[index] = plastic / data.size();
       void_ratio[index] = voids / data.size();
+      eroded_fraction[index] = eroded / data.size();
+      pore_pressure[index] = water / data.size();
       material_id[index] = cell->material_id();
       rank[index] = this_rank;
     }
@@ -101,6 +106,8 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   data_out.add_data_vector(stress_ratio, "stress_ratio", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(plastic_measure, "plastic_measure", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(void_ratio, "void_ratio", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(eroded_fraction, "eroded_fraction", dealii::DataOut<dim>::type_cell_data);
+  data_out.add_data_vector(pore_pressure, "pore_pressure", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(material_id, "material_id", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(rank, "rank", dealii::DataOut<dim>::type_cell_data);
   data_out.build_patches(equilibrium.finite_element().degree);
@@ -124,6 +131,25 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   }
   equilibrium.timings().output += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return record;
+}
+
+namespace
+{
+/// Runs one of fe_app/scripts with the system Python (Debian's matplotlib); warns if it fails.
+bool run_plot_script(const std::string &script, const std::string &input, const std::string &output)
+{
+  const std::string command = "/usr/bin/python3 " SUFFUSION_SOURCE_DIR "/fe_app/scripts/" + script + " '" + input +
+                              "' '" + output + "'";
+  const bool drawn = std::system(command.c_str()) == 0;
+  if (!drawn)
+    std::cerr << "warning: " << output << " not drawn (" << command << " failed); " << input << " has the data\n";
+  return drawn;
+}
+}  // namespace
+
+bool draw_stability(const std::string &directory)
+{
+  return run_plot_script("plot_stability.py", directory + "/stability.csv", directory + "/stability.png");
 }
 
 template <int dim>
@@ -163,13 +189,7 @@ bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::Trilinos
     const std::string csv = directory + "/mechanism.csv";
     write_file_atomically(csv, text);
     if (picture)
-    {
-      const std::string command = "/usr/bin/python3 " SUFFUSION_SOURCE_DIR "/fe_app/scripts/plot_mechanism.py '" +
-                                  csv + "' '" + directory + "/mechanism.png'";
-      drawn = std::system(command.c_str()) == 0 ? 1 : 0;
-      if (!drawn)
-        std::cerr << "warning: mechanism.png not drawn (" << command << " failed); mechanism.csv has the data\n";
-    }
+      drawn = run_plot_script("plot_mechanism.py", csv, directory + "/mechanism.png") ? 1 : 0;
   }
   return dealii::Utilities::MPI::broadcast(communicator, drawn, 0) == 1;
 }

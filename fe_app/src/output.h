@@ -17,7 +17,7 @@ void write_file_atomically(const std::string &path, const std::string &text);
 
 /// solution-NNNN.pvtu with one .vtu per rank: displacement, effective stress (tension positive, as
 /// in continuum mechanics), p' and q (compression positive, as in soil mechanics), q/p', the
-/// plastic measure, the void ratio, the material id, the rank; and `mechanism` when given.
+/// plastic measure, the void ratio, fe, u_w, the material id, the rank; and `mechanism` when given.
 /// Returns the .pvtu's name.
 template <int dim>
 std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &directory, unsigned int counter,
@@ -29,4 +29,7 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
 template <int dim>
 bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::TrilinosWrappers::MPI::Vector &motion,
                      const std::string &directory, const std::string &title, bool picture);
+/// stability.png from stability.csv in `directory` (FoS and crest settlement against erosion
+/// progress), drawn by fe_app/scripts/plot_stability.py; false with a warning if it could not be.
+bool draw_stability(const std::string &directory);
 }  // namespace suffusion::fe

@@ -97,7 +97,11 @@ void MaterialParameters::declare(ParameterHandler &prm)
                     "relative to the scene file or the repository root. Every material id of the "
                     "mesh needs one.");
   prm.declare_entry("Unit weights", "", Map(Integer(0, 255), Double(0, 1e6)),
-                    "Unit weight [N/m³] of each material id ('id: weight, ...').");
+                    "Unit weight above the phreatic surface [N/m³] of each material id "
+                    "('id: weight, ...').");
+  prm.declare_entry("Saturated unit weights", "", Map(Integer(0, 255), Double(0, 1e6)),
+                    "Unit weight below the phreatic surface [N/m³] ('id: weight, ...'); a material "
+                    "id not listed keeps its unit weight.");
   prm.leave_subsection();
 }
 
@@ -108,6 +112,8 @@ void MaterialParameters::parse(ParameterHandler &prm)
     cards[id] = path;
   for (const auto &[id, weight] : convert<std::map<unsigned int, double>>(prm, "Unit weights"))
     unit_weight[id] = weight;
+  for (const auto &[id, weight] : convert<std::map<unsigned int, double>>(prm, "Saturated unit weights"))
+    saturated_unit_weight[id] = weight;
   prm.leave_subsection();
 }
 
@@ -134,6 +140,87 @@ void BoundaryParameters::parse(ParameterHandler &prm)
     rollers.push_back(id);
   for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Periodic x"))
     periodic_x.push_back(id);
+  prm.leave_subsection();
+}
+
+void PorePressureParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Pore pressure");
+  prm.declare_entry("Phreatic surface", "", Anything(),
+                    "The phreatic polyline 'x, y; x, y; ...' (x increasing): u_w is hydrostatic "
+                    "below it and zero above; beyond its ends it continues level. Empty: dry, "
+                    "unless an expression is given.");
+  prm.declare_entry("Expression", "", Anything(),
+                    "u_w(x, y[, z]) [Pa, compression positive] instead of a phreatic surface "
+                    "(deal.II FunctionParser syntax; the soil counts as saturated where u_w > 0).");
+  prm.declare_entry("Water unit weight", "9810", Double(1, 1e5), "γ_w [N/m³].");
+  prm.declare_entry("Reservoir boundaries", "", List(Integer(0, 255)),
+                    "Boundary ids in contact with free water (the upstream face and ground): "
+                    "the water pressure u_w pushes on them.");
+  prm.leave_subsection();
+}
+
+void PorePressureParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Pore pressure");
+  phreatic_surface = prm.get("Phreatic surface");
+  expression = prm.get("Expression");
+  water_unit_weight = prm.get_double("Water unit weight");
+  for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Reservoir boundaries"))
+    reservoir_boundaries.push_back(id);
+  prm.leave_subsection();
+}
+
+void ErosionParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Erosion");
+  prm.declare_entry("Enabled", "false", Bool(), "Erosion stages after gravity loading.");
+  prm.declare_entry("Eroded fraction", "", Anything(),
+                    "fe(x, y[, z], t) as an expression (deal.II FunctionParser syntax); empty: "
+                    "the zone below.");
+  prm.declare_entry("Zone polygon", "", Anything(),
+                    "The suffusion zone as a polygon 'x, y; x, y; ...' in the x–y plane (in 3D "
+                    "a prism along z, limited by Zone z range).");
+  prm.declare_entry("Zone z range", "", List(Double(), 0, 2),
+                    "3D: 'z_min, z_max' of the zone's prism; empty: the whole length.");
+  prm.declare_entry("Zone material id", "-1", Integer(-1, 255),
+                    "The suffusion zone as the cells of a material id (instead of a polygon).");
+  prm.declare_entry("Zone history", "0, 0; 1, 0.1", Anything(),
+                    "fe inside the zone against time, 't, fe; t, fe; ...': linear between, "
+                    "constant after the last.");
+  prm.declare_entry("End time", "1", Double(0, 1e9), "Erosion runs from t = 0 to this.");
+  prm.declare_entry("First step", "0.05", Double(0, 1e9), "The first time step.");
+  prm.declare_entry("Minimum step", "1e-4", Double(0, 1e9),
+                    "Steps are halved on failure down to this; below it the dike has no "
+                    "equilibrium.");
+  prm.declare_entry("Maximum step", "0.1", Double(0, 1e9), "Steps grow after easy solves up to this.");
+  prm.declare_entry("Strength reduction times", "", List(Double(0, 1e9)),
+                    "Times at which the factor of safety is computed (besides before erosion "
+                    "and just before failure).");
+  prm.declare_entry("Runaway rate ratio", "10", Double(1, 1e9),
+                    "Failure needs the monitor's displacement per unit time to have grown by "
+                    "this factor over its rate in the first erosion step.");
+  prm.declare_entry("Output every", "1", Integer(1, 100000),
+                    "A VTU every this many accepted erosion steps (and at the end).");
+  prm.leave_subsection();
+}
+
+void ErosionParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Erosion");
+  enabled = prm.get_bool("Enabled");
+  expression = prm.get("Eroded fraction");
+  zone_polygon = prm.get("Zone polygon");
+  zone_material_id = prm.get_integer("Zone material id");
+  zone_z_range = convert<std::vector<double>>(prm, "Zone z range");
+  zone_history = prm.get("Zone history");
+  end_time = prm.get_double("End time");
+  first_step = prm.get_double("First step");
+  minimum_step = prm.get_double("Minimum step");
+  maximum_step = prm.get_double("Maximum step");
+  strength_reduction_times = convert<std::vector<double>>(prm, "Strength reduction times");
+  runaway_rate_ratio = prm.get_double("Runaway rate ratio");
+  output_every = prm.get_integer("Output every");
   prm.leave_subsection();
 }
 
@@ -245,6 +332,8 @@ void Scene::declare(ParameterHandler &prm)
   GeometryParameters::declare(prm);
   MaterialParameters::declare(prm);
   BoundaryParameters::declare(prm);
+  PorePressureParameters::declare(prm);
+  ErosionParameters::declare(prm);
   GravityParameters::declare(prm);
   StrengthReductionParameters::declare(prm);
   SolverParameters::declare(prm);
@@ -294,6 +383,8 @@ Scene Scene::read(const std::string &path)
   scene.geometry.parse(prm);
   scene.materials.parse(prm);
   scene.boundaries.parse(prm);
+  scene.pore_pressure.parse(prm);
+  scene.erosion.parse(prm);
   scene.gravity.parse(prm);
   scene.strength_reduction.parse(prm);
   scene.solver.parse(prm);
@@ -326,6 +417,35 @@ Scene Scene::read(const std::string &path)
   for (const auto &[id, weight] : scene.materials.unit_weight)
     if (scene.materials.cards.count(id) == 0)
       fail("Materials/Unit weights", "material id " + std::to_string(id) + " has no card");
+  for (const auto &[id, weight] : scene.materials.saturated_unit_weight)
+    if (scene.materials.cards.count(id) == 0)
+      fail("Materials/Saturated unit weights", "material id " + std::to_string(id) + " has no card");
+  for (const auto &[id, weight] : scene.materials.unit_weight)
+    if (scene.materials.saturated_unit_weight.count(id) == 0)
+      scene.materials.saturated_unit_weight[id] = weight;
+  if (!scene.pore_pressure.phreatic_surface.empty() && !scene.pore_pressure.expression.empty())
+    fail("Pore pressure/Expression", "give a phreatic surface or an expression, not both");
+  const ErosionParameters &erosion = scene.erosion;
+  if (erosion.enabled)
+  {
+    const bool zone = !erosion.zone_polygon.empty() || erosion.zone_material_id >= 0;
+    if (erosion.expression.empty() && !zone)
+      fail("Erosion/Eroded fraction", "erosion is enabled but neither an expression nor a zone is given");
+    if (!erosion.expression.empty() && zone)
+      fail("Erosion/Eroded fraction", "give an expression or a zone, not both");
+    if (!erosion.zone_polygon.empty() && erosion.zone_material_id >= 0)
+      fail("Erosion/Zone polygon", "give a polygon or a material id, not both");
+    if (!erosion.zone_z_range.empty() && erosion.zone_z_range.size() != 2)
+      fail("Erosion/Zone z range", "needs two values: z_min, z_max");
+    if (!(erosion.end_time > 0))
+      fail("Erosion/End time", "must be positive");
+    if (!(erosion.minimum_step > 0 && erosion.minimum_step <= erosion.first_step &&
+          erosion.first_step <= erosion.maximum_step))
+      fail("Erosion/First step", "needs 0 < Minimum step <= First step <= Maximum step");
+    for (const double t : erosion.strength_reduction_times)
+      if (t > erosion.end_time)
+        fail("Erosion/Strength reduction times", "t = " + std::to_string(t) + " lies after the end time");
+  }
   if (!scene.boundaries.periodic_x.empty() && scene.boundaries.periodic_x.size() != 2)
     fail("Boundary conditions/Periodic x", "needs two boundary ids");
   return scene;

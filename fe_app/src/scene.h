@@ -38,7 +38,39 @@ struct GeometryParameters
 struct MaterialParameters
 {
   std::map<dealii::types::material_id, std::string> cards;  ///< resolved card paths
-  std::map<dealii::types::material_id, double> unit_weight;  ///< [N/m³]
+  std::map<dealii::types::material_id, double> unit_weight;            ///< above the phreatic surface [N/m³]
+  std::map<dealii::types::material_id, double> saturated_unit_weight;  ///< below it [N/m³]
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct PorePressureParameters
+{
+  std::string phreatic_surface;  ///< "x, y; x, y; ..." (hydrostatic below), or empty
+  std::string expression;        ///< u_w(x, y[, z]) [Pa], or empty
+  double water_unit_weight = 9810;
+  /// Faces loaded by free water (a reservoir): the traction u_w n pushes on them.
+  std::vector<dealii::types::boundary_id> reservoir_boundaries;
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
+struct ErosionParameters
+{
+  bool enabled = false;
+  std::string expression;     ///< fe(x, y[, z], t), or empty for a zone
+  std::string zone_polygon;   ///< "x, y; ..." in the x–y plane
+  int zone_material_id = -1;  ///< the zone as a material id instead of a polygon
+  std::vector<double> zone_z_range;  ///< 3D: the polygon's prism spans this z range (empty: all)
+  std::string zone_history;   ///< "t, fe; t, fe; ..." linear between, constant after
+  double end_time = 1;
+  double first_step = 0.05, minimum_step = 1e-4, maximum_step = 0.1;
+  std::vector<double> strength_reduction_times;  ///< factor of safety at these t
+  /// Failure needs the monitor's displacement rate to have grown this much over its first rate.
+  double runaway_rate_ratio = 10;
+  unsigned int output_every = 1;  ///< a VTU every N accepted steps (and the last)
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);
@@ -111,6 +143,8 @@ struct Scene
   GeometryParameters geometry;
   MaterialParameters materials;
   BoundaryParameters boundaries;
+  PorePressureParameters pore_pressure;
+  ErosionParameters erosion;
   GravityParameters gravity;
   StrengthReductionParameters strength_reduction;
   SolverParameters solver;

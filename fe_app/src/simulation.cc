@@ -1,6 +1,7 @@
 #include "simulation.h"
 
 #include "equilibrium.h"
+#include "fields.h"
 #include "geometry.h"
 #include "material_bridge.h"
 #include "output.h"
@@ -10,11 +11,56 @@
 
 #include <chrono>
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 
 namespace suffusion::fe
 {
 namespace
 {
+std::string mechanism_title(const Scene &scene, const std::string &what)
+{
+  return std::filesystem::path(scene.file).filename().string() + ": " + what;
+}
+
+std::string fixed(double value, int digits)
+{
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(digits) << value;
+  return text.str();
+}
+
+/// The rows of stability.csv, one per accepted erosion step (and the state after gravity).
+class StabilityTable
+{
+public:
+  void add(const ErosionRecord &record)
+  {
+    rows_.push_back({record, std::nullopt});
+  }
+  double last_fe_max() const { return rows_.back().first.fe_max; }
+  /// The factor of safety of the state of the last row.
+  void set_factor_of_safety(double fos) { rows_.back().second = fos; }
+  std::string text() const
+  {
+    std::ostringstream out;
+    out << "step,t,fe_max,crest_settlement,crest_horizontal,newton_iterations,fos\n" << std::setprecision(10);
+    for (std::size_t i = 0; i < rows_.size(); ++i)
+    {
+      const ErosionRecord &r = rows_[i].first;
+      out << i << ',' << r.time << ',' << r.fe_max << ',' << -r.monitor[1] << ',' << r.monitor[0] << ','
+          << r.iterations << ',';
+      if (rows_[i].second)
+        out << *rows_[i].second;
+      out << '\n';
+    }
+    return out.str();
+  }
+
+private:
+  std::vector<std::pair<ErosionRecord, std::optional<double>>> rows_;
+};
+
 template <int dim>
 nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_Comm communicator)
 {
@@ -24,16 +70,30 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 
   // Everything a bad scene can be blamed for is checked before the first output is written.
   const MaterialSet materials(scene);
+  const PorePressureField<dim> pore_pressure(scene);
+  const ErodedFractionField<dim> eroded_fraction(scene);
   dealii::parallel::distributed::Triangulation<dim> triangulation(communicator);
   create_mesh(scene, triangulation);
   for (const dealii::types::material_id id : material_ids(triangulation))
     if (!materials.has(id))
       throw SceneError(scene.file + ": Materials/Cards: no card for material id " + std::to_string(id) +
                        " of the mesh");
+  Equilibrium<dim> equilibrium(scene, triangulation, materials, pore_pressure);
+  if (eroded_fraction.active())
+  {
+    // fe must stay in [0, 1) everywhere: checked at the quadrature points over the whole history.
+    constexpr int samples = 50;
+    for (int k = 0; k <= samples; ++k)
+    {
+      const double time = scene.erosion.end_time * k / samples;
+      if (!equilibrium.set_eroded_fraction(eroded_fraction, time).second)
+        throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));
+    }
+    equilibrium.set_eroded_fraction(eroded_fraction, 0.0);
+  }
   if (root)
     std::filesystem::create_directories(output_directory);
 
-  Equilibrium<dim> equilibrium(scene, triangulation, materials);
   log << "Scene " << scene.file << ": " << dim << "D, " << triangulation.n_global_active_cells() << " cells, "
       << equilibrium.n_dofs() << " dofs (Q" << scene.element_degree << "), "
       << dealii::Utilities::MPI::n_mpi_processes(communicator) << " rank(s); materials " << materials.description()
@@ -52,10 +112,40 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   summary["fe_at_failure"] = nullptr;
   summary["t_at_failure"] = nullptr;
 
+  // Gravity loading starts from the intact soil: erosion begins after it.
   log << "Stage: gravity loading" << std::endl;
   const auto gravity_motion = apply_gravity(scene, equilibrium, log);
   unsigned int counter = 0;
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
+  std::string mechanism_caption;
+  StabilityTable stability;
+
+  // A strength reduction of the current state: logged, summarised, its mechanism kept.
+  const auto factor_of_safety = [&](double time, double fe_max, const std::string &label) {
+    log << "Stage: strength reduction (" << label << ")" << std::endl;
+    const StrengthReductionResult reduction = reduce_strength(scene, equilibrium, gravity_motion->norm(), log);
+    const double fos = reduction.factor_of_safety();
+    log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
+        << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
+    nlohmann::json trials = nlohmann::json::array();
+    for (const StrengthReductionTrial &trial : reduction.trials)
+      trials.push_back({{"factor", trial.factor}, {"held", trial.held}, {"reached", trial.reached},
+                        {"iterations", trial.iterations}, {"monitor_motion", trial.monitor_motion},
+                        {"reason", trial.reason}});
+    summary["fos_at"].push_back(
+      {{"t", time}, {"fe_max", fe_max}, {"fos", fos}, {"label", label},
+       {"bracket", {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()}},
+       {"trials", trials}});
+    if (reduction.mechanism)
+    {
+      mechanism = reduction.mechanism;
+      mechanism_caption = "displacement increment of the last converged step, F = " + fixed(reduction.lower, 4) +
+                          " (F = " + fixed(*reduction.upper, 4) + " fails)" +
+                          (time > 0 ? ", t = " + fixed(time, 4) : std::string());
+    }
+    return fos;
+  };
+
   if (!gravity_motion)
   {
     summary["failed"] = true;
@@ -66,33 +156,82 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
     summary["monitor_displacement_gravity"] = std::vector<double>(gravity_motion->begin_raw(), gravity_motion->end_raw());
     if (scene.output.write_vtu)
       write_solution(equilibrium, output_directory, counter++, std::nullopt);
+    stability.add(ErosionRecord{});
     if (scene.strength_reduction.enabled)
     {
-      log << "Stage: strength reduction" << std::endl;
-      const StrengthReductionResult reduction = reduce_strength(scene, equilibrium, gravity_motion->norm(), log);
-      const double fos = reduction.factor_of_safety();
-      log << "Factor of safety " << fos << " (bracket [" << reduction.lower << ", "
-          << (reduction.upper ? std::to_string(*reduction.upper) : std::string("none")) << "])" << std::endl;
+      const double fos = factor_of_safety(0.0, 0.0, eroded_fraction.active() ? "before erosion" : "after gravity");
       summary["fos_initial"] = fos;
-      summary["fos_at"].push_back({{"t", 0.0}, {"fe_max", 0.0}, {"fos", fos}});
-      summary["fos_bracket"] = {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()};
-      nlohmann::json trials = nlohmann::json::array();
-      for (const StrengthReductionTrial &trial : reduction.trials)
-        trials.push_back({{"factor", trial.factor}, {"held", trial.held}, {"reached", trial.reached},
-                          {"iterations", trial.iterations}, {"monitor_motion", trial.monitor_motion},
-                          {"reason", trial.reason}});
-      summary["strength_reduction_trials"] = trials;
-      mechanism = reduction.mechanism;
-      if (mechanism)
-        write_mechanism(equilibrium, *mechanism, output_directory,
-                        "mechanism of the failed trial F = " + std::to_string(*reduction.upper) + " (" +
-                          std::filesystem::path(scene.file).filename().string() + ")",
-                        scene.output.mechanism_picture);
+      summary["fos_bracket"] = summary["fos_at"].back()["bracket"];
+      stability.set_factor_of_safety(fos);
     }
-    if (scene.output.write_vtu && mechanism)
-      write_solution(equilibrium, output_directory, counter++, mechanism);
+
+    if (eroded_fraction.active())
+    {
+      log << "Stage: erosion to t = " << scene.erosion.end_time << std::endl;
+      unsigned int accepted = 0;
+      const ErosionResult erosion = erode(
+        scene, equilibrium, eroded_fraction, log,
+        [&](const ErosionRecord &record) {
+          stability.add(record);
+          if (scene.output.write_vtu && ++accepted % scene.erosion.output_every == 0)
+            write_solution(equilibrium, output_directory, counter++, std::nullopt);
+        },
+        [&](double time) {
+          if (scene.strength_reduction.enabled)
+            stability.set_factor_of_safety(factor_of_safety(time, stability.last_fe_max(), "t = " + fixed(time, 4)));
+        });
+      summary["erosion"] = {{"completed", erosion.completed}, {"reason", erosion.reason},
+                            {"t_reached", erosion.time}, {"fe_max_reached", erosion.fe_max},
+                            {"steps", erosion.records.size()}};
+      if (scene.output.write_vtu && accepted % scene.erosion.output_every != 0)
+        write_solution(equilibrium, output_directory, counter++, std::nullopt);
+      if (!erosion.completed)
+      {
+        summary["failed"] = erosion.failed;
+        if (erosion.failed)
+        {
+          summary["fe_at_failure"] = erosion.fe_max;
+          summary["t_at_failure"] = erosion.time;
+          log << "Failure by erosion at t = " << fixed(erosion.time, 5) << ", fe max " << fixed(erosion.fe_max, 5)
+              << std::endl;
+          // The motion of the last converged step before the failure: the mechanism forming.
+          mechanism = equilibrium.last_accepted_increment();
+          mechanism_caption = "displacement increment of the last converged erosion step, t = " +
+                              fixed(erosion.time, 4) + ", fe max " + fixed(erosion.fe_max, 4);
+        }
+        else
+          log << "Erosion stopped: " << erosion.reason << std::endl;
+        if (scene.strength_reduction.enabled)
+        {
+          // The consistency check: a structure that has just failed by erosion has F close to 1.
+          const auto failure_mechanism = mechanism;
+          const std::string failure_caption = mechanism_caption;
+          const double fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
+          summary["fos_before_failure"] = fos;
+          stability.set_factor_of_safety(fos);
+          if (erosion.failed)
+          {
+            mechanism = failure_mechanism;
+            mechanism_caption = failure_caption;
+          }
+        }
+      }
+    }
+    if (mechanism)
+    {
+      write_mechanism(equilibrium, *mechanism, output_directory, mechanism_title(scene, mechanism_caption),
+                      scene.output.mechanism_picture);
+      if (scene.output.write_vtu)
+        write_solution(equilibrium, output_directory, counter++, mechanism);
+    }
   }
 
+  if (root && eroded_fraction.active())
+  {
+    write_file_atomically(output_directory + "/stability.csv", stability.text());
+    if (scene.output.mechanism_picture)
+      draw_stability(output_directory);
+  }
   Timings timings = equilibrium.timings();
   summary["newton_iterations_total"] = equilibrium.newton_iterations_total();
   summary["linear_solver"] = equilibrium.linear_solver();

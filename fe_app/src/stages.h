@@ -8,6 +8,7 @@
 
 #include <deal.II/base/conditional_ostream.h>
 
+#include <array>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -20,6 +21,7 @@ struct ContinuationResult
   bool reached = false;  ///< the target was reached
   double value = 0;      ///< the last converged value of the parameter
   double failed_at = 0;  ///< the value of the last failed attempt, when not reached
+  double next_step = 0;  ///< the step a continuation from here would take
   unsigned int steps = 0, cutbacks = 0, iterations = 0;
   std::string reason;    ///< why the last attempt failed, when not reached
 };
@@ -29,7 +31,7 @@ struct ContinuationResult
 /// step to that one; 0 on the first step), accepts it if it converged and is acceptable, and
 /// returns its outcome (converged = accepted).
 ContinuationResult continue_parameter(double from, double to, double first_step, double minimum_step,
-                                      unsigned int easy_iterations,
+                                      double maximum_step, unsigned int easy_iterations,
                                       const std::function<StepOutcome(double, double)> &attempt);
 
 /// Gravity loading from zero in the scene's increments; then the displacements are reset.
@@ -59,10 +61,36 @@ struct StrengthReductionResult
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
 };
 
-/// Bisection on F from the current (converged) state, to the scene's tolerance. The states are
-/// returned to where they were before. `gravity_motion` is the monitor's displacement under gravity,
+/// Bisection on F from the current (converged) state, to the scene's tolerance. The states and
+/// displacements are returned to where they were before. `gravity_motion` is the monitor's displacement under gravity,
 /// the scale of the runaway criterion.
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium,
                                         double gravity_motion, dealii::ConditionalOStream &log);
+/// One accepted erosion step.
+struct ErosionRecord
+{
+  double time = 0, fe_max = 0;
+  std::array<double, 3> monitor{};  ///< the monitor's displacement since gravity loading [m]
+  unsigned int iterations = 0;
+};
+
+struct ErosionResult
+{
+  bool completed = false;  ///< the end time was reached
+  /// No equilibrium at the minimum step while the monitor's displacement rate ran away.
+  bool failed = false;
+  std::string reason;           ///< why the erosion stopped before the end time
+  double time = 0, fe_max = 0;  ///< the last converged step
+  double failed_at = 0;         ///< the time of the last step that found no equilibrium
+  std::vector<ErosionRecord> records;
+};
+
+/// Advances t from 0 to the end time, fe(x, t) from the field, with automatic step control.
+/// `at_time(t)` is called when a strength-reduction time is reached (the steps land on them) and
+/// `after_step(record)` after every accepted step.
+template <int dim>
+ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &field,
+                    dealii::ConditionalOStream &log, const std::function<void(const ErosionRecord &)> &after_step,
+                    const std::function<void(double)> &at_time);
 }  // namespace suffusion::fe

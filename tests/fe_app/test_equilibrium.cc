@@ -25,10 +25,10 @@ template <int dim>
 struct Problem
 {
   explicit Problem(const std::string &file, const std::string &linear_solver = "auto")
-    : scene(read(file, linear_solver)), materials(scene), triangulation(MPI_COMM_WORLD)
+    : scene(read(file, linear_solver)), materials(scene), pore_pressure(scene), triangulation(MPI_COMM_WORLD)
   {
     create_mesh(scene, triangulation);
-    equilibrium = std::make_unique<Equilibrium<dim>>(scene, triangulation, materials);
+    equilibrium = std::make_unique<Equilibrium<dim>>(scene, triangulation, materials, pore_pressure);
   }
   static Scene read(const std::string &file, const std::string &linear_solver)
   {
@@ -38,6 +38,7 @@ struct Problem
   }
   Scene scene;
   MaterialSet materials;
+  PorePressureField<dim> pore_pressure;
   dealii::parallel::distributed::Triangulation<dim> triangulation;
   std::unique_ptr<Equilibrium<dim>> equilibrium;
 };

@@ -64,7 +64,8 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
   const MaterialSet materials(scene);
   dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
   create_mesh(scene, triangulation);
-  Equilibrium<2> equilibrium(scene, triangulation, materials);
+  const PorePressureField<2> dry(scene);
+  Equilibrium<2> equilibrium(scene, triangulation, materials, dry);
   dealii::ConditionalOStream quiet(std::cout, false);
   ASSERT_TRUE(apply_gravity(scene, equilibrium, quiet));
 
@@ -72,7 +73,7 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
   // minimum step, with the equilibrium it had reached below the factor of safety.
   const auto start = std::chrono::steady_clock::now();
   const ContinuationResult result = continue_parameter(
-    1.0, 1.45, 0.45, 0.0025, scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
+    1.0, 1.45, 0.45, 0.0025, HUGE_VAL, scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
       const MaterialSet reduced = materials.with_strength_reduced(factor);
       StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
       if (outcome.converged)
@@ -93,7 +94,8 @@ TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSa
   const MaterialSet materials(scene);
   dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
   create_mesh(scene, triangulation);
-  Equilibrium<2> equilibrium(scene, triangulation, materials);
+  const PorePressureField<2> dry(scene);
+  Equilibrium<2> equilibrium(scene, triangulation, materials, dry);
   dealii::ConditionalOStream quiet(std::cout, false);
   const auto gravity = apply_gravity(scene, equilibrium, quiet);
   ASSERT_TRUE(gravity);

@@ -1,0 +1,46 @@
+#!/usr/bin/python3
+"""Draws stability.png from stability.csv (written by suffusion-fe): the factor of safety and the
+crest settlement against erosion progress (the largest fe in the mesh).
+
+Usage: plot_stability.py STABILITY.csv OUT.png
+"""
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(csv_path, png_path):
+    with open(csv_path) as handle:
+        rows = list(csv.DictReader(handle))
+    if not rows:
+        sys.exit(f"{csv_path}: no rows")
+    fe = [100 * float(r["fe_max"]) for r in rows]
+    settlement = [1000 * float(r["crest_settlement"]) for r in rows]
+    fos_points = [(100 * float(r["fe_max"]), float(r["fos"])) for r in rows if r["fos"]]
+
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
+    if fos_points:
+        top.plot([p[0] for p in fos_points], [p[1] for p in fos_points], "o-", color="tab:blue")
+    top.axhline(1.0, color="tab:red", linewidth=0.8, linestyle="--")
+    top.set_ylabel("factor of safety")
+    top.grid(alpha=0.3)
+    bottom.plot(fe, settlement, ".-", color="tab:brown")
+    bottom.set_xlabel("largest eroded fraction fe in the zone [%]")
+    bottom.set_ylabel("crest settlement since gravity [mm]")
+    bottom.grid(alpha=0.3)
+    top.set_title(os.path.basename(os.path.dirname(os.path.abspath(csv_path))), fontsize=10)
+    figure.tight_layout()
+    temporary = png_path + ".partial.png"
+    figure.savefig(temporary, dpi=150)
+    os.replace(temporary, png_path)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])
