@@ -786,11 +786,13 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   // The end mean stress of an isotropic elastic response to the step's volume strain.
   const double isotropic_end =
     converged ? 0.0 : isotropic_mean_stress(start_mean, context.scale_start, volume_strain, context.scale);
-  if (!converged && volume_strain > 0)
+  if (!converged && (volume_strain > 0 || isotropic_end > parameters_.p_floor))
   {
     // From (near) zero stress every point of the ray towards an inadmissible elastic trial is
     // inadmissible too (the law is homogeneous in σ), so the line search cannot help. An
-    // isotropic compression of the start is admissible and a better start for Newton.
+    // isotropic compression of the start is admissible and a better start for Newton. So it
+    // is for a start that lies outside this law's asymptotes (the same state under a law whose
+    // friction a strength reduction has just lowered).
     stress = start.stress + (isotropic_end - start_mean) * voigt_identity;
     int more = 0;
     converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
@@ -799,9 +801,11 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
 
   if (!converged)
   {
-    // An increment that pulls the grains apart: the elastic estimate of the end mean stress
-    // (the isotropic response of the contacts) falls to zero or below.
-    if (isotropic_end <= 0)
+    // An increment that pulls the grains apart, or shears them without the confinement to carry
+    // it: the elastic estimate of the end mean stress (the isotropic response of the contacts)
+    // falls to the floor p_floor or below. This is the surface of a slope or a crest, where a
+    // cohesionless soil opens instead of carrying tension or shear at zero confinement.
+    if (isotropic_end <= parameters_.p_floor)
     {
       end = start;
       end.stress.setZero();
