@@ -786,13 +786,11 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
   // The end mean stress of an isotropic elastic response to the step's volume strain.
   const double isotropic_end =
     converged ? 0.0 : isotropic_mean_stress(start_mean, context.scale_start, volume_strain, context.scale);
-  if (!converged && (volume_strain > 0 || isotropic_end > parameters_.p_floor))
+  if (!converged && volume_strain > 0)
   {
     // From (near) zero stress every point of the ray towards an inadmissible elastic trial is
     // inadmissible too (the law is homogeneous in σ), so the line search cannot help. An
-    // isotropic compression of the start is admissible and a better start for Newton. So it
-    // is for a start that lies outside this law's asymptotes (the same state under a law whose
-    // friction a strength reduction has just lowered).
+    // isotropic compression of the start is admissible and a better start for Newton.
     stress = start.stress + (isotropic_end - start_mean) * voigt_identity;
     int more = 0;
     converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);

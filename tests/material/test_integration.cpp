@@ -61,6 +61,30 @@ TEST(HardCases, ExtensionAtTheSurfaceOpensThePointInsteadOfTension)
   expect_admissible(law, again);
 }
 
+TEST(HardCases, ShearAtZeroConfinementOpensThePoint)
+{
+  // The crest of a cohesionless dike: from zero stress, an in-plane shear with no volume change
+  // cannot be carried by any admissible stress: the point opens (before: refused as no
+  // equilibrium, which stalled every gravity step of an FE dike).
+  const ChangHicherLaw law(seed);
+  const ChangHicherState start = law.initial_state(Vector6::Zero(), seed.e0);
+  ChangHicherState end;
+  Matrix6 tangent;
+  const IntegrationReport report =
+    law.integrate_substepped(start, (Vector6() << 1e-5, -1e-5, 0, 2e-5, 0, 0).finished(), 0.0, end, &tangent);
+  ASSERT_EQ(report.status, IntegrationStatus::ok);
+  EXPECT_TRUE(report.tension_cutoff);
+  EXPECT_EQ(end.stress, Vector6::Zero());
+  EXPECT_TRUE(tangent.allFinite());
+  // The same shear under confinement is carried, not opened.
+  const ChangHicherState confined = law.initial_state(isotropic(100e3), seed.e0);
+  const IntegrationReport carried =
+    law.integrate_substepped(confined, (Vector6() << 1e-5, -1e-5, 0, 2e-5, 0, 0).finished(), 0.0, end, &tangent);
+  ASSERT_EQ(carried.status, IntegrationStatus::ok);
+  EXPECT_FALSE(carried.tension_cutoff);
+  expect_admissible(law, end);
+}
+
 TEST(HardCases, GravityStartsFromZeroStress)
 {
   const ChangHicherLaw law(seed);
