@@ -179,13 +179,15 @@ void Equilibrium<dim>::setup_states()
       for (unsigned int q = 0; q < data.size(); ++q)
       {
         const dealii::Point<dim> &x = fe_values.quadrature_point(q);
-        data[q]->converged = law.create_state(Vector6::Zero());
+        // With suction the skeleton starts confined by it: the total stress σ' + u_w I is zero.
+        data[q]->suction = pore_pressure_.suction(x);
+        data[q]->hydrostatic_pressure = pore_pressure_.hydrostatic(x);
+        data[q]->converged = law.create_state(data[q]->suction * (Vector6() << 1, 1, 1, 0, 0, 0).finished());
         data[q]->trial = data[q]->converged->clone();
         data[q]->reference = data[q]->converged->clone();
         data[q]->saved = data[q]->converged->clone();
         for (unsigned int d = 0; d < dim; ++d)
           data[q]->position[d] = x[d];
-        data[q]->pore_pressure = pore_pressure_.value(x);
         data[q]->unit_weight = pore_pressure_.saturated(x)
                                  ? scene_.materials.saturated_unit_weight.at(cell->material_id())
                                  : scene_.materials.unit_weight.at(cell->material_id());
@@ -326,10 +328,10 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
     for (unsigned int q = 0; q < n_points; ++q)
     {
       const double JxW = fe_values.JxW(q);
-      // Total stress σ' + u_w I (compression positive); u_w grows with the self weight.
+      // Total stress σ' + u_w I (compression positive), u_w = λ hydrostatic − suction.
       Vector6 total_stress = end[q]->stress();
       for (unsigned int d = 0; d < 3; ++d)
-        total_stress[d] += request.gravity_factor * data[q]->pore_pressure;
+        total_stress[d] += request.gravity_factor * data[q]->hydrostatic_pressure - data[q]->suction;
       const typename Strain::Vector stress = Strain::restrict(total_stress);
       const double unit_weight = request.gravity_factor * data[q]->unit_weight;
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
@@ -383,7 +385,7 @@ void Equilibrium<dim>::add_reservoir_load(const typename dealii::DoFHandler<dim>
       for (unsigned int q = 0; q < face_values.n_quadrature_points; ++q)
       {
         // Free water pushes on the face: the traction is −u_w n (n the outward normal).
-        const double pressure = gravity_factor * pore_pressure_.value(face_values.quadrature_point(q));
+        const double pressure = gravity_factor * pore_pressure_.hydrostatic(face_values.quadrature_point(q));
         for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i)
         {
           const unsigned int component = fe_.system_to_component_index(i).first;

@@ -69,7 +69,7 @@ std::unique_ptr<dealii::FunctionParser<dim>> parse_expression(const std::string 
 
 template <int dim>
 PorePressureField<dim>::PorePressureField(const Scene &scene)
-  : water_unit_weight_(scene.pore_pressure.water_unit_weight)
+  : water_unit_weight_(scene.pore_pressure.water_unit_weight), suction_cap_(scene.pore_pressure.suction_cap)
 {
   const PorePressureParameters &parameters = scene.pore_pressure;
   if (!parameters.phreatic_surface.empty())
@@ -101,13 +101,23 @@ double PorePressureField<dim>::phreatic_height(double x) const
 }
 
 template <int dim>
-double PorePressureField<dim>::value(const dealii::Point<dim> &point) const
+double PorePressureField<dim>::hydrostatic(const dealii::Point<dim> &point) const
 {
   if (expression_)
     return expression_->value(point);
   if (phreatic_.empty())
     return 0.0;
   return std::max(0.0, water_unit_weight_ * (phreatic_height(point[0]) - point[1]));
+}
+
+template <int dim>
+double PorePressureField<dim>::suction(const dealii::Point<dim> &point) const
+{
+  if (expression_ || suction_cap_ <= 0)
+    return 0.0;
+  if (phreatic_.empty())
+    return suction_cap_;
+  return std::clamp(water_unit_weight_ * (point[1] - phreatic_height(point[0])), 0.0, suction_cap_);
 }
 
 template <int dim>

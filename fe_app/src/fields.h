@@ -14,24 +14,28 @@
 
 namespace suffusion::fe
 {
-/// u_w: hydrostatic below a phreatic polyline (zero above it), or an expression [Pa, compression
+/// u_w = (hydrostatic part, grown with the self weight) − (suction): hydrostatic below a phreatic
+/// polyline and capillary suction above it, or an expression (all hydrostatic) [Pa, compression
 /// positive as the laws' stresses].
 template <int dim>
 class PorePressureField
 {
 public:
   explicit PorePressureField(const Scene &scene);
-  double value(const dealii::Point<dim> &point) const;
+  /// The part that grows with the self weight (≥ 0 for a phreatic surface).
+  double hydrostatic(const dealii::Point<dim> &point) const;
+  /// The suction above the phreatic surface, present from the start (≥ 0).
+  double suction(const dealii::Point<dim> &point) const;
   /// Height of the phreatic surface above x (−∞ where there is none): below it the soil is
   /// saturated.
   bool saturated(const dealii::Point<dim> &point) const;
-  bool active() const { return !phreatic_.empty() || expression_ != nullptr; }
+  bool active() const { return !phreatic_.empty() || expression_ != nullptr || suction_cap_ > 0; }
 
 private:
   double phreatic_height(double x) const;
   std::vector<std::pair<double, double>> phreatic_;  ///< (x, y), x increasing
   std::unique_ptr<dealii::FunctionParser<dim>> expression_;
-  double water_unit_weight_;
+  double water_unit_weight_, suction_cap_;
 };
 
 /// fe(x, t): an expression, or zones (a polygon, or a material id) whose fe follows a time table.

@@ -31,7 +31,8 @@ struct QuadraturePointData
   std::unique_ptr<material::MaterialState> reference;  ///< strength reduction's last holding state
   std::unique_ptr<material::MaterialState> saved;      ///< where a strength reduction started
   double eroded_fraction = 0;                          ///< fe at the end of the current step
-  double pore_pressure = 0;  ///< u_w under the full self weight [Pa, compression positive]
+  double hydrostatic_pressure = 0;  ///< the part of u_w that grows with the self weight [Pa]
+  double suction = 0;               ///< the part of −u_w present from the start [Pa]
   double unit_weight = 0;    ///< dry or saturated, by the phreatic surface [N/m³]
   std::array<double, 3> position{};  ///< where the point is (x, y[, z])
 };

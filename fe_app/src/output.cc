@@ -67,7 +67,7 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
         plastic += point->converged->plastic_measure();
         voids += point->converged->void_ratio();
         eroded += point->eroded_fraction;
-        water += point->pore_pressure;
+        water += point->hydrostatic_pressure - point->suction;
       }
       average /= data.size();
       const dealii::SymmetricTensor<2, 3> continuum = continuum_stress(average);

@@ -154,6 +154,11 @@ void PorePressureParameters::declare(ParameterHandler &prm)
                     "u_w(x, y[, z]) [Pa, compression positive] instead of a phreatic surface "
                     "(deal.II FunctionParser syntax; the soil counts as saturated where u_w > 0).");
   prm.declare_entry("Water unit weight", "9810", Double(1, 1e5), "γ_w [N/m³].");
+  prm.declare_entry("Suction cap", "0", Double(0, 1e6),
+                    "Capillary suction above the phreatic surface [Pa]: γ_w times the height above "
+                    "it, capped at this (everywhere this, in a scene without a phreatic surface). "
+                    "It is the fill's suction from placement: present before gravity loading, it "
+                    "confines the skeleton at the free surfaces (an apparent cohesion).");
   prm.declare_entry("Reservoir boundaries", "", List(Integer(0, 255)),
                     "Boundary ids in contact with free water (the upstream face and ground): "
                     "the water pressure u_w pushes on them.");
@@ -166,6 +171,7 @@ void PorePressureParameters::parse(ParameterHandler &prm)
   phreatic_surface = prm.get("Phreatic surface");
   expression = prm.get("Expression");
   water_unit_weight = prm.get_double("Water unit weight");
+  suction_cap = prm.get_double("Suction cap");
   for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Reservoir boundaries"))
     reservoir_boundaries.push_back(id);
   prm.leave_subsection();

@@ -50,6 +50,8 @@ struct PorePressureParameters
   std::string phreatic_surface;  ///< "x, y; x, y; ..." (hydrostatic below), or empty
   std::string expression;        ///< u_w(x, y[, z]) [Pa], or empty
   double water_unit_weight = 9810;
+  /// Capillary suction above the phreatic surface: γ_w times the height above it, capped here [Pa].
+  double suction_cap = 0;
   /// Faces loaded by free water (a reservoir): the traction u_w n pushes on them.
   std::vector<dealii::types::boundary_id> reservoir_boundaries;
 
