@@ -29,9 +29,13 @@ struct ContinuationResult
 /// Advances a parameter from `from` to `to`. `attempt(value, extrapolation)` solves one step to
 /// `value` starting from `extrapolation` times the last accepted step's motion (the ratio of this
 /// step to that one; 0 on the first step), accepts it if it converged and is acceptable, and
-/// returns its outcome (converged = accepted).
+/// returns its outcome (converged = accepted). With `bisect_failures` a value that failed is not
+/// tried again from a closer state with the same step: the next tries bisect towards it (strength
+/// reduction, where the failed value bounds the factor of safety); without, the step grows back
+/// after easy solves (loading and erosion, where a failure from far away says little about a
+/// closer start).
 ContinuationResult continue_parameter(double from, double to, double first_step, double minimum_step,
-                                      double maximum_step, unsigned int easy_iterations,
+                                      double maximum_step, unsigned int easy_iterations, bool bisect_failures,
                                       const std::function<StepOutcome(double, double)> &attempt);
 
 /// Gravity loading from zero in the scene's increments; then the displacements are reset.
