@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <sstream>
 
 namespace suffusion::fe
@@ -52,16 +53,33 @@ std::unique_ptr<dealii::FunctionParser<dim>> parse_expression(const std::string 
 {
   const std::string variables = std::string(dim == 2 ? "x,y" : "x,y,z") + (time_dependent ? ",t" : "");
   auto function = std::make_unique<dealii::FunctionParser<dim>>(1);
+  // muparser's diagnosis goes to std::cerr as several lines: it is caught here and folded into
+  // the one-line message.
+  std::ostringstream diagnosis;
+  std::streambuf *const standard_error = std::cerr.rdbuf(diagnosis.rdbuf());
   try
   {
     function->initialize(variables, expression, {{"pi", M_PI}}, time_dependent);
     const double value = function->value(dealii::Point<dim>());
+    std::cerr.rdbuf(standard_error);
     if (!std::isfinite(value))
       throw SceneError(scene_file + ": " + entry + ": '" + expression + "' is not finite at the origin");
   }
-  catch (const dealii::ExceptionBase &error)
+  catch (const dealii::ExceptionBase &)
   {
-    throw SceneError(scene_file + ": " + entry + ": cannot parse '" + expression + "' (variables " + variables + ")");
+    std::cerr.rdbuf(standard_error);
+    std::string reason;
+    std::istringstream lines(diagnosis.str());
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("Message:", 0) == 0)
+        reason = line.substr(line.find('<') + 1, line.rfind('>') - line.find('<') - 1);
+    throw SceneError(scene_file + ": " + entry + ": cannot parse '" + expression + "'" +
+                     (reason.empty() ? "" : " (" + reason + ")") + "; the variables are " + variables);
+  }
+  catch (...)
+  {
+    std::cerr.rdbuf(standard_error);
+    throw;
   }
   return function;
 }

@@ -97,6 +97,12 @@ TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
      "set Unit weights = 1: 20e3, 7: 20e3", "Unit weights"},
     {"bad_number", "set Increments = 2", "set Increments = two", "Increments"},
     {"bad_monitor", "set Monitor point = 12, 10", "set Monitor point = 12", "Monitor point"},
+    {"unparsable_expression", "", "subsection Erosion\n set Enabled = true\n set Eroded fraction = 0.1 * (t\nend",
+     "Eroded fraction"},
+    {"fe_out_of_range", "", "subsection Erosion\n set Enabled = true\n set Eroded fraction = 2 * t\nend",
+     "Eroded fraction"},
+    {"zone_fe_out_of_range", "", "subsection Erosion\n set Enabled = true\n set Zone polygon = 0, 0; 1, 0; 1, 1\n"
+     " set Zone history = 0, 0; 1, 1.5\nend", "Zone history"},
   };
   for (const Case &c : cases)
   {
