@@ -22,18 +22,15 @@ void print_residuals(dealii::ConditionalOStream &log, const StepOutcome &outcome
 }  // namespace
 
 ContinuationResult continue_parameter(double from, double to, double first_step, double minimum_step,
-                                      double maximum_step, unsigned int easy_iterations, bool bisect_failures,
+                                      double maximum_step, unsigned int easy_iterations,
                                       const std::function<StepOutcome(double, double)> &attempt)
 {
   ContinuationResult result;
   result.value = from;
   double step = std::min(first_step, to - from);
   double last_step = 0;
-  double known_failure = HUGE_VAL;
   while (result.value < to)
   {
-    if (result.value + step >= known_failure)
-      step = 0.5 * (known_failure - result.value);
     if (step < minimum_step)
     {
       result.next_step = step;
@@ -58,8 +55,6 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
     ++result.cutbacks;
     result.reason = outcome.reason;
     result.failed_at = next;
-    if (bisect_failures)
-      known_failure = next;
     step = 0.5 * (next - result.value);
   }
   result.reached = true;
@@ -73,7 +68,7 @@ std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibr
 {
   const double first_step = 1.0 / scene.gravity.increments;
   const ContinuationResult result = continue_parameter(
-    0.0, 1.0, first_step, scene.solver.minimum_step_fraction * first_step, 1.0, scene.solver.maximum_iterations / 4, false,
+    0.0, 1.0, first_step, scene.solver.minimum_step_fraction * first_step, 1.0, scene.solver.maximum_iterations / 4,
     [&](double factor, double extrapolation) {
       StepOutcome outcome = equilibrium.solve_step({factor, &equilibrium.materials()}, extrapolation);
       if (outcome.converged)
@@ -118,7 +113,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     // A trial ramps F from the largest value known to hold: the reference moves up with it.
     const ContinuationResult ramp = continue_parameter(
       result.lower, trial.factor, trial.factor - result.lower, 0.5 * parameters.tolerance, HUGE_VAL,
-      scene.solver.maximum_iterations / 4, true, [&](double factor, double extrapolation) {
+      scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
         const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
         StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
         if (outcome.converged && gravity_motion > 0 &&
@@ -205,7 +200,7 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
     {
       const ContinuationResult segment = continue_parameter(
         result.time, target, step, parameters.minimum_step, parameters.maximum_step,
-        scene.solver.maximum_iterations / 4, false, [&](double time, double extrapolation) {
+        scene.solver.maximum_iterations / 4, [&](double time, double extrapolation) {
           const auto [fe_max, admissible] = equilibrium.set_eroded_fraction(field, time);
           if (!admissible)
             throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));

@@ -29,13 +29,12 @@ struct ContinuationResult
 /// Advances a parameter from `from` to `to`. `attempt(value, extrapolation)` solves one step to
 /// `value` starting from `extrapolation` times the last accepted step's motion (the ratio of this
 /// step to that one; 0 on the first step), accepts it if it converged and is acceptable, and
-/// returns its outcome (converged = accepted). With `bisect_failures` a value that failed is not
-/// tried again from a closer state with the same step: the next tries bisect towards it (strength
-/// reduction, where the failed value bounds the factor of safety); without, the step grows back
-/// after easy solves (loading and erosion, where a failure from far away says little about a
-/// closer start).
+/// returns its outcome (converged = accepted). A value that failed is tried again from a closer
+/// converged state: a failure from far away says nothing about a closer start (on a fine mesh
+/// the step F = 1 → 1.25 fails where F = 1.25 holds). So only a failure at a step below
+/// `minimum_step` stops the continuation, and the value it failed at bounds the parameter.
 ContinuationResult continue_parameter(double from, double to, double first_step, double minimum_step,
-                                      double maximum_step, unsigned int easy_iterations, bool bisect_failures,
+                                      double maximum_step, unsigned int easy_iterations,
                                       const std::function<StepOutcome(double, double)> &attempt);
 
 /// Gravity loading from zero in the scene's increments; then the displacements are reset.

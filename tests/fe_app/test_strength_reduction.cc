@@ -73,7 +73,7 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
   // minimum step, with the equilibrium it had reached below the factor of safety.
   const auto start = std::chrono::steady_clock::now();
   const ContinuationResult result = continue_parameter(
-    1.0, 1.45, 0.45, 0.0025, HUGE_VAL, scene.solver.maximum_iterations / 4, true, [&](double factor, double extrapolation) {
+    1.0, 1.45, 0.45, 0.0025, HUGE_VAL, scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
       const MaterialSet reduced = materials.with_strength_reduced(factor);
       StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
       if (outcome.converged)
