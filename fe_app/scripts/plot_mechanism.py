@@ -5,9 +5,9 @@ the failure mechanism over the mesh, with arrows for its direction.
 Usage: plot_mechanism.py MECHANISM.csv OUT.png
 The CSV's first line is '# title'; then cell,x,y,ux,uy, four rows per cell, counter-clockwise.
 """
-import os
 import sys
 
+import figure_files
 import matplotlib
 
 matplotlib.use("Agg")
@@ -61,12 +61,8 @@ def main(csv_path, png_path):
     bar = figure.colorbar(shading, ax=axes, shrink=0.8)
     bar.set_label(f"|Δu| / {peak:.3g} m")
     figure.tight_layout()
-    temporary = png_path + ".partial.png"
-    figure.savefig(temporary, dpi=150)
-    os.replace(temporary, png_path)
+    figure_files.save(figure, png_path)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    figure_files.run(main, __doc__)

@@ -8,6 +8,7 @@ import csv
 import os
 import sys
 
+import figure_files
 import matplotlib
 
 matplotlib.use("Agg")
@@ -26,6 +27,8 @@ def main(csv_path, png_path):
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
     if fos_points:
         top.plot([p[0] for p in fos_points], [p[1] for p in fos_points], "o-", color="tab:blue")
+    else:
+        top.text(0.5, 0.5, "no factor of safety computed", transform=top.transAxes, ha="center", color="gray")
     top.axhline(1.0, color="tab:red", linewidth=0.8, linestyle="--")
     top.set_ylabel("factor of safety")
     top.grid(alpha=0.3)
@@ -35,12 +38,8 @@ def main(csv_path, png_path):
     bottom.grid(alpha=0.3)
     top.set_title(os.path.basename(os.path.dirname(os.path.abspath(csv_path))), fontsize=10)
     figure.tight_layout()
-    temporary = png_path + ".partial.png"
-    figure.savefig(temporary, dpi=150)
-    os.replace(temporary, png_path)
+    figure_files.save(figure, png_path)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    figure_files.run(main, __doc__)

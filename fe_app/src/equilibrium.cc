@@ -516,10 +516,7 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
 template <int dim>
 void Equilibrium<dim>::accept_step()
 {
-  for (const auto &cell : triangulation_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
-        data->converged->assign(*data->trial);
+  for_each_point([](QuadraturePointData &point) { point.converged->assign(*point.trial); });
   displacement_ += increment_;
   displacement_ghosted_ = displacement_;
   last_accepted_increment_ = increment_;
@@ -534,22 +531,32 @@ void Equilibrium<dim>::reset_displacement()
 }
 
 template <int dim>
-void Equilibrium<dim>::remember_reference()
+template <typename PointAction>
+void Equilibrium<dim>::for_each_point(const PointAction &action)
 {
   for (const auto &cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto &data : point_data_.get_data(cell))
-        data->reference->assign(*data->converged);
+        action(*data);
+}
+
+template <int dim>
+void Equilibrium<dim>::remember_reference()
+{
+  for_each_point([](QuadraturePointData &point) { point.reference->assign(*point.converged); });
   reference_displacement_ = displacement_;
+}
+
+template <int dim>
+void Equilibrium<dim>::return_to_reference()
+{
+  go_back_to(&QuadraturePointData::reference, reference_displacement_);
 }
 
 template <int dim>
 void Equilibrium<dim>::save()
 {
-  for (const auto &cell : triangulation_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
-        data->saved->assign(*data->converged);
+  for_each_point([](QuadraturePointData &point) { point.saved->assign(*point.converged); });
   saved_displacement_ = displacement_;
   saved_increment_ = last_accepted_increment_;
 }
@@ -557,30 +564,19 @@ void Equilibrium<dim>::save()
 template <int dim>
 void Equilibrium<dim>::restore()
 {
-  for (const auto &cell : triangulation_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
-      {
-        data->converged->assign(*data->saved);
-        data->trial->assign(*data->saved);
-      }
-  displacement_ = saved_displacement_;
-  displacement_ghosted_ = displacement_;
+  go_back_to(&QuadraturePointData::saved, saved_displacement_);
   last_accepted_increment_ = saved_increment_;
-  increment_ = 0;
 }
 
 template <int dim>
-void Equilibrium<dim>::return_to_reference()
+void Equilibrium<dim>::go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy,
+                                  const Vector &displacement)
 {
-  for (const auto &cell : triangulation_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
-      {
-        data->converged->assign(*data->reference);
-        data->trial->assign(*data->reference);
-      }
-  displacement_ = reference_displacement_;
+  for_each_point([copy](QuadraturePointData &point) {
+    point.converged->assign(*(point.*copy));
+    point.trial->assign(*(point.*copy));
+  });
+  displacement_ = displacement;
   displacement_ghosted_ = displacement_;
   increment_ = 0;
 }

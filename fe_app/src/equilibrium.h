@@ -119,6 +119,11 @@ public:
   const dealii::IndexSet &locally_relevant_dofs() const { return locally_relevant_; }
 
 private:
+  /// `action(point)` for every quadrature point of the locally owned cells.
+  template <typename PointAction>
+  void for_each_point(const PointAction &action);
+  /// Converged and trial states from one of the copies, the displacement from `displacement`.
+  void go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy, const Vector &displacement);
   void setup_constraints();
   void setup_states();
   void find_monitor();

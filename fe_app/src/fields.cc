@@ -30,6 +30,20 @@ std::vector<std::pair<double, double>> parse_pairs(const std::string &text, cons
   return pairs;
 }
 
+double interpolate(const std::vector<std::pair<double, double>> &table, double x)
+{
+  if (x <= table.front().first)
+    return table.front().second;
+  for (std::size_t i = 1; i < table.size(); ++i)
+    if (x <= table[i].first)
+    {
+      const auto [x0, y0] = table[i - 1];
+      const auto [x1, y1] = table[i];
+      return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
+    }
+  return table.back().second;
+}
+
 bool inside_polygon(const std::vector<std::pair<double, double>> &polygon, double x, double y)
 {
   bool inside = false;
@@ -106,16 +120,7 @@ PorePressureField<dim>::PorePressureField(const Scene &scene)
 template <int dim>
 double PorePressureField<dim>::phreatic_height(double x) const
 {
-  if (x <= phreatic_.front().first)
-    return phreatic_.front().second;
-  for (std::size_t i = 1; i < phreatic_.size(); ++i)
-    if (x <= phreatic_[i].first)
-    {
-      const auto [x0, y0] = phreatic_[i - 1];
-      const auto [x1, y1] = phreatic_[i];
-      return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
-    }
-  return phreatic_.back().second;
+  return interpolate(phreatic_, x);
 }
 
 template <int dim>
@@ -193,18 +198,7 @@ double ErodedFractionField<dim>::value(const dealii::Point<dim> &point, dealii::
   bool inside = material_id_ >= 0 ? material == material_id_ : inside_polygon(polygon_, point[0], point[1]);
   if (dim == 3 && !z_range_.empty())
     inside = inside && point[dim - 1] >= z_range_[0] && point[dim - 1] <= z_range_[1];
-  if (!inside)
-    return 0.0;
-  if (time <= history_.front().first)
-    return history_.front().second;
-  for (std::size_t i = 1; i < history_.size(); ++i)
-    if (time <= history_[i].first)
-    {
-      const auto [t0, f0] = history_[i - 1];
-      const auto [t1, f1] = history_[i];
-      return f0 + (f1 - f0) * (time - t0) / (t1 - t0);
-    }
-  return history_.back().second;
+  return inside ? interpolate(history_, time) : 0.0;
 }
 
 template class PorePressureField<2>;

@@ -57,6 +57,9 @@ private:
   std::vector<std::pair<double, double>> history_;  ///< (t, fe), t increasing; linear between
 };
 
+/// A table of (x, y) with x increasing, linear between its points and constant beyond its ends.
+double interpolate(const std::vector<std::pair<double, double>> &table, double x);
+
 /// Whether (x, y) lies inside a closed polygon (even–odd rule).
 bool inside_polygon(const std::vector<std::pair<double, double>> &polygon, double x, double y);
 

@@ -23,6 +23,25 @@ using namespace suffusion::fe;
 
 namespace
 {
+/// A dry test scene after gravity loading.
+struct LoadedSlope
+{
+  explicit LoadedSlope(const std::string &name)
+    : scene(Scene::read(SUFFUSION_TEST_SCENES "/" + name)), materials(scene), dry(scene), triangulation(MPI_COMM_WORLD)
+  {
+    create_mesh(scene, triangulation);
+    equilibrium = std::make_unique<Equilibrium<2>>(scene, triangulation, materials, dry);
+    dealii::ConditionalOStream quiet(std::cout, false);
+    gravity = apply_gravity(scene, *equilibrium, quiet);
+  }
+  Scene scene;
+  MaterialSet materials;
+  PorePressureField<2> dry;
+  dealii::parallel::distributed::Triangulation<2> triangulation;
+  std::unique_ptr<Equilibrium<2>> equilibrium;
+  std::optional<dealii::Tensor<1, 2>> gravity;
+};
+
 std::string output_folder(const std::string &name)
 {
   const std::string folder = testing::TempDir() + "suffusion_fe_" + name;
@@ -60,14 +79,11 @@ TEST(StrengthReduction, CohesionlessInfiniteSlopeGivesTanPhiOverTanBeta)
 
 TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
 {
-  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
-  const MaterialSet materials(scene);
-  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
-  create_mesh(scene, triangulation);
-  const PorePressureField<2> dry(scene);
-  Equilibrium<2> equilibrium(scene, triangulation, materials, dry);
-  dealii::ConditionalOStream quiet(std::cout, false);
-  ASSERT_TRUE(apply_gravity(scene, equilibrium, quiet));
+  LoadedSlope slope("griffiths_lane_coarse.prm");
+  ASSERT_TRUE(slope.gravity);
+  const Scene &scene = slope.scene;
+  const MaterialSet &materials = slope.materials;
+  Equilibrium<2> &equilibrium = *slope.equilibrium;
 
   // F = 1.45 lies above the slope's factor of safety (≈ 1.40): the trial must stop on its own
   // minimum step, with the equilibrium it had reached below the factor of safety.
@@ -90,15 +106,12 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
 
 TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSafety)
 {
-  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_tension_cutoff.prm");
-  const MaterialSet materials(scene);
-  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
-  create_mesh(scene, triangulation);
-  const PorePressureField<2> dry(scene);
-  Equilibrium<2> equilibrium(scene, triangulation, materials, dry);
+  LoadedSlope slope("griffiths_lane_tension_cutoff.prm");
+  ASSERT_TRUE(slope.gravity);
+  const Scene &scene = slope.scene;
+  Equilibrium<2> &equilibrium = *slope.equilibrium;
+  const auto &gravity = slope.gravity;
   dealii::ConditionalOStream quiet(std::cout, false);
-  const auto gravity = apply_gravity(scene, equilibrium, quiet);
-  ASSERT_TRUE(gravity);
 
   // Gravity alone already pulls points near the crest onto the cut-off (zero confinement).
   unsigned int on_cutoff = 0;
