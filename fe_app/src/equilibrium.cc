@@ -13,6 +13,9 @@
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/numerics/vector_tools.h>
 
+#include <Amesos.h>
+#include <Amesos_BaseSolver.h>
+#include <Epetra_LinearProblem.h>
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
@@ -122,6 +125,9 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   if (!(load_scale_ > 0))
     load_scale_ = 1;
 }
+
+template <int dim>
+Equilibrium<dim>::~Equilibrium() = default;
 
 template <int dim>
 void Equilibrium<dim>::setup_constraints()
@@ -403,10 +409,29 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
   correction = 0;
   if (linear_solver_ == "direct")
   {
-    dealii::SolverControl control(1, 0);
-    dealii::TrilinosWrappers::SolverDirect::AdditionalData data(false, "Amesos_Mumps");
-    dealii::TrilinosWrappers::SolverDirect solver(control, data);
-    solver.solve(system_matrix_, correction, system_rhs_);
+    // Epetra's interfaces take non-const pointers; the matrix and the right-hand side are only read.
+    if (!direct_solver_)
+    {
+      linear_problem_ = std::make_unique<Epetra_LinearProblem>();
+      linear_problem_->SetOperator(const_cast<Epetra_CrsMatrix *>(&system_matrix_.trilinos_matrix()));
+      Amesos factory;
+      direct_solver_.reset(factory.Create("Amesos_Mumps", *linear_problem_));
+      if (!direct_solver_)
+        throw std::runtime_error("Trilinos Amesos has no MUMPS");
+      // MUMPS on this many ranks (the matrix is gathered onto them): on few cores a 2D problem
+      // factors faster on one process than distributed (fe_app/README.md).
+      Teuchos::ParameterList parameters;
+      const int ranks = static_cast<int>(scene_.solver.direct_solver_ranks);
+      parameters.set("MaxProcs", ranks > 0 ? ranks : -3);  // Amesos: −3 = every process
+      direct_solver_->SetParameters(parameters);
+      if (direct_solver_->SymbolicFactorization() != 0)
+        throw std::runtime_error("MUMPS: the symbolic factorisation failed");
+    }
+    linear_problem_->SetLHS(&correction.trilinos_vector());
+    linear_problem_->SetRHS(const_cast<Epetra_MultiVector *>(
+      static_cast<const Epetra_MultiVector *>(&system_rhs_.trilinos_vector())));
+    if (direct_solver_->NumericFactorization() != 0 || direct_solver_->Solve() != 0)
+      throw std::runtime_error("MUMPS: the tangent is singular");
   }
   else
   {

@@ -24,6 +24,9 @@
 #include <string>
 #include <vector>
 
+class Amesos_BaseSolver;
+class Epetra_LinearProblem;
+
 namespace suffusion::fe
 {
 /// Wall time spent per part of a run on this rank [s].
@@ -60,6 +63,7 @@ public:
   /// pore pressure and its unit weight (dry or saturated).
   Equilibrium(const Scene &scene, Triangulation &triangulation, const MaterialSet &materials,
               const PorePressureField<dim> &pore_pressure);
+  ~Equilibrium();
 
   /// Newton iterations towards equilibrium at the requested load, from the converged state. The
   /// first iterate is `extrapolation` times the last accepted increment (0: no motion): near
@@ -156,6 +160,10 @@ private:
   Timings timings_;
   unsigned int newton_iterations_total_ = 0, linear_iterations_total_ = 0;
   std::string linear_solver_;
+  /// MUMPS through Amesos, kept across Newton iterations: the sparsity pattern never changes, so
+  /// the analysis (ordering, symbolic factorisation) is done once and each solve refactors only.
+  std::unique_ptr<Epetra_LinearProblem> linear_problem_;
+  std::unique_ptr<Amesos_BaseSolver> direct_solver_;
 };
 
 }  // namespace suffusion::fe
