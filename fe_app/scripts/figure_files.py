@@ -7,7 +7,7 @@ import sys
 def save(figure, png_path):
     """Writes the figure under a temporary name and renames it, so that no partial PNG is left."""
     temporary = png_path + ".partial.png"
-    figure.savefig(temporary, dpi=150)
+    figure.savefig(temporary, dpi=150, bbox_inches="tight")
     os.replace(temporary, png_path)
 
 

@@ -6,6 +6,7 @@ Usage: plot_mechanism.py MECHANISM.csv OUT.png
 The CSV's first line is '# title'; then cell,x,y,ux,uy, four rows per cell, counter-clockwise.
 """
 import sys
+import textwrap
 
 import figure_files
 import matplotlib
@@ -36,9 +37,10 @@ def main(csv_path, png_path):
 
     width = x.max() - x.min()
     height = y.max() - y.min()
+    # The axes take the domain's shape: wide slopes in a wide figure, a tall column in a narrow one.
     aspect = height / width if width > 0 else 1.0
-    figure_width = 9.0 if aspect < 1.5 else 4.5
-    figure, axes = plt.subplots(figsize=(figure_width, max(2.5, figure_width * aspect * 0.9 + 1.2)))
+    plot_width = 8.0 if aspect < 1 else max(2.5, 6.0 / aspect)
+    figure, axes = plt.subplots(figsize=(plot_width + 1.8, plot_width * aspect + 1.6))
     shading = axes.tripcolor(triangulation, magnitude / peak, shading="gouraud", cmap="viridis", vmin=0, vmax=1)
     # The outline of every cell, faint, so that the mesh and the geometry stay readable.
     for cell in range(n_cells):
@@ -52,12 +54,13 @@ def main(csv_path, png_path):
     moving = np.hypot(centre_ux, centre_uy) > 0.1 * peak
     stride = max(1, int(moving.sum() / 60))
     chosen = np.flatnonzero(moving)[::stride]
+    # The largest arrow is a twentieth of the domain's larger side, whatever its shape.
     axes.quiver(centre_x[chosen], centre_y[chosen], centre_ux[chosen], centre_uy[chosen], color="white",
-                scale=peak * 40, width=0.0025, headwidth=4)
+                angles="xy", scale_units="xy", scale=peak / (max(width, height) / 20), width=0.004, headwidth=4)
     axes.set_aspect("equal")
     axes.set_xlabel("x [m]")
     axes.set_ylabel("y [m]")
-    axes.set_title(title, fontsize=10)
+    axes.set_title("\n".join(textwrap.wrap(title, 60)), fontsize=9)
     bar = figure.colorbar(shading, ax=axes, shrink=0.8)
     bar.set_label(f"|Δu| / {peak:.3g} m")
     figure.tight_layout()
