@@ -418,8 +418,7 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
       direct_solver_.reset(factory.Create("Amesos_Mumps", *linear_problem_));
       if (!direct_solver_)
         throw std::runtime_error("Trilinos Amesos has no MUMPS");
-      // MUMPS on this many ranks (the matrix is gathered onto them): on few cores a 2D problem
-      // factors faster on one process than distributed (fe_app/README.md).
+      // MUMPS on this many ranks (the matrix is gathered onto them), by default on all.
       Teuchos::ParameterList parameters;
       const int ranks = static_cast<int>(scene_.solver.direct_solver_ranks);
       parameters.set("MaxProcs", ranks > 0 ? ranks : -3);  // Amesos: −3 = every process

@@ -293,10 +293,9 @@ void SolverParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Minimum step fraction", "1e-3", Double(1e-9, 1),
                     "A stage's step is halved on failure down to this fraction of its first step; "
                     "below it the stage has found no equilibrium.");
-  prm.declare_entry("Direct solver ranks", "1", Integer(0, 100000),
-                    "MUMPS factors on this many ranks (the matrix is gathered onto them); 0: all. "
-                    "On few cores one rank is fastest for 2D meshes, the assembly and the law "
-                    "updates still run on every rank.");
+  prm.declare_entry("Direct solver ranks", "0", Integer(0, 100000),
+                    "MUMPS factors on this many ranks (the matrix is gathered onto them); 0: all "
+                    "(distributed). The assembly and the law updates run on every rank either way.");
   prm.declare_entry("Linear solver", "auto", Selection("auto|direct|gmres-amg"),
                     "direct: MUMPS (Trilinos Amesos); gmres-amg: GMRES with ML algebraic multigrid "
                     "given the rigid-body modes; auto: direct in 2D, gmres-amg in 3D.");

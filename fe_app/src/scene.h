@@ -121,7 +121,7 @@ struct SolverParameters
   unsigned int line_search_steps = 4;
   double minimum_step_fraction = 1e-3;  ///< of the stage's first step
   std::string linear_solver = "auto";   ///< "direct", "gmres-amg" or "auto"
-  unsigned int direct_solver_ranks = 1; ///< MUMPS runs on this many ranks (0: all)
+  unsigned int direct_solver_ranks = 0; ///< MUMPS runs on this many ranks (0: all)
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);
