@@ -9,7 +9,6 @@
 #include <deal.II/lac/solver_gmres.h>
 #include <deal.II/lac/sparsity_tools.h>
 #include <deal.II/lac/trilinos_precondition.h>
-#include <deal.II/lac/trilinos_solver.h>
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/numerics/vector_tools.h>
 
@@ -369,7 +368,6 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   system_rhs_.compress(dealii::VectorOperation::add);
   if (tangent)
     system_matrix_.compress(dealii::VectorOperation::add);
-  step_materials_ = request.materials;
   timings_.material_updates += material_time;
   timings_.assembly += seconds_since(start_time) - material_time;
   return dealii::Utilities::MPI::min(accepted ? 1 : 0, communicator_) == 1;

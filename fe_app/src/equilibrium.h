@@ -152,7 +152,6 @@ private:
   dealii::CellDataStorage<CellIterator, QuadraturePointData> point_data_;
   const MaterialSet *materials_;
   const PorePressureField<dim> &pore_pressure_;
-  const MaterialSet *step_materials_ = nullptr;  ///< the set the trial states were made with
   double load_scale_ = 1;
   dealii::Point<dim> monitor_vertex_;
   /// The monitor's (component, dof) pairs that this rank owns.

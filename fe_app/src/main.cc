@@ -32,7 +32,7 @@ int main(int argc, char **argv)
   }
   catch (const CLI::ParseError &error)
   {
-    const int code = app.exit(error, root ? std::cout : std::cerr, root ? std::cerr : std::cerr);
+    const int code = app.exit(error, root ? std::cout : std::cerr, std::cerr);
     return code == 0 ? 0 : 2;
   }
 
