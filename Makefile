@@ -38,12 +38,16 @@ build: configure
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
-# The main job. Until the FE application exists: the material-point showcase (the seed card's
-# triaxials and the seven erosion paths, a table of verdicts and the figures).
+# The main job: the default dike scene (a suffusion zone at the downstream toe grows until the
+# dike fails), then its verdict table.
 run: build
-	$(PYTHON) material/scripts/showcase.py --bin $(BUILD_DIR)/bin --out results/material --figures material/figures
+	$(BUILD_DIR)/bin/suffusion-fe fe_app/scenes/default.prm --output results/default
+	$(PYTHON) fe_app/scripts/verdict.py results/default
 
-figures: run
+# The material-point showcase (the seed card's triaxials and the seven erosion paths, a table of
+# verdicts and the figures in material/figures).
+figures: build
+	$(PYTHON) material/scripts/showcase.py --bin $(BUILD_DIR)/bin --out results/material --figures material/figures
 
 bench: build
 	$(BUILD_DIR)/bin/suffusion-material-bench

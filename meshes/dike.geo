@@ -2,13 +2,13 @@
 // (reservoir) on the left. Ground surface y = 0, foundation y in [-Hf, 0],
 // x = 0 at the left end of the foundation. With the default parameters:
 //
-//              (35,6) +----+ (39,6)  crest
+//              (38,6) +----+ (42,6)  crest
 //   reservoir       .  fill  .
-//   1V:2.5H      .      (1)     .   1V:2H
-//  (0,0) ------+------------------+------- (71,0)  ground
-//   |        (20,0)           (51,0)       |
+//   1V:3H        .      (1)     .   1V:3H
+//  (0,0) ------+------------------+------- (80,0)  ground
+//   |        (20,0)           (60,0)       |
 //   |          foundation (2)              |
-//  (0,-5) -------------------------------- (71,-5)
+//  (0,-5) -------------------------------- (80,-5)
 //
 // Points: upstream toe x_ut = ext, upstream crest edge x_uc = x_ut + su*Hd,
 // downstream crest edge x_dc = x_uc + crest, downstream toe x_dt = x_dc + sd*Hd,
@@ -32,14 +32,14 @@
 //                        face, downstream ground (x in [x_dt, x_end]) -> boundary id 4
 //
 // Parameters (override with gmsh -setnumber NAME VALUE):
-If(!Exists(h)) h = 0.75; EndIf          // quad size in the fill [m]
+If(!Exists(h)) h = 1; EndIf             // quad size in the fill [m]
 If(!Exists(h_far)) h_far = 2*h; EndIf   // quad size at the ends of the foundation [m]
 If(!Exists(Hf)) Hf = 5; EndIf           // foundation thickness [m]
 If(!Exists(ext)) ext = 20; EndIf        // foundation extent beyond each toe [m]
 If(!Exists(Hd)) Hd = 6; EndIf           // dike height [m]
 If(!Exists(crest)) crest = 4; EndIf     // crest width [m]
-If(!Exists(su)) su = 2.5; EndIf         // upstream slope, horizontal per vertical
-If(!Exists(sd)) sd = 2; EndIf           // downstream slope, horizontal per vertical
+If(!Exists(su)) su = 3; EndIf           // upstream slope, horizontal per vertical
+If(!Exists(sd)) sd = 3; EndIf           // downstream slope, horizontal per vertical
 
 x_ut = ext;
 x_uc = x_ut + su*Hd;

@@ -184,10 +184,9 @@ void Equilibrium<dim>::setup_states()
       for (unsigned int q = 0; q < data.size(); ++q)
       {
         const dealii::Point<dim> &x = fe_values.quadrature_point(q);
-        // With suction the skeleton starts confined by it: the total stress σ' + u_w I is zero.
         data[q]->suction = pore_pressure_.suction(x);
         data[q]->hydrostatic_pressure = pore_pressure_.hydrostatic(x);
-        data[q]->converged = law.create_state(data[q]->suction * (Vector6() << 1, 1, 1, 0, 0, 0).finished());
+        data[q]->converged = law.create_state(initial_stress(*data[q]));
         data[q]->trial = data[q]->converged->clone();
         data[q]->reference = data[q]->converged->clone();
         data[q]->saved = data[q]->converged->clone();
@@ -198,6 +197,33 @@ void Equilibrium<dim>::setup_states()
                                  : scene_.materials.unit_weight.at(cell->material_id());
       }
     }
+}
+
+template <int dim>
+Vector6 Equilibrium<dim>::initial_stress(const QuadraturePointData &point)
+{
+  return point.suction * (Vector6() << 1, 1, 1, 0, 0, 0).finished();
+}
+
+template <int dim>
+void Equilibrium<dim>::return_to_initial_state(const MaterialSet &materials)
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      const material::MaterialLaw &law = materials.law(cell->material_id());
+      for (const auto &data : point_data_.get_data(cell))
+      {
+        const std::unique_ptr<material::MaterialState> initial = law.create_state(initial_stress(*data));
+        data->converged->assign(*initial);
+        data->trial->assign(*initial);
+        data->eroded_fraction = 0;
+      }
+    }
+  displacement_ = 0;
+  displacement_ghosted_ = displacement_;
+  increment_ = 0;
+  last_accepted_increment_ = 0;
 }
 
 template <int dim>

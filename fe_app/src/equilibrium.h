@@ -73,6 +73,9 @@ public:
   void accept_step();
   /// Displacements back to zero, stresses and histories kept (after gravity loading).
   void reset_displacement();
+  /// Every point back to its state before gravity loading, created by `materials` (a
+  /// strength-reduced set rebuilds its history from scratch), fe zero, displacements zero.
+  void return_to_initial_state(const MaterialSet &materials);
   /// Sets fe at every quadrature point for the next step from the field at time t; returns the
   /// largest fe in the mesh and whether every value lies in [0, 1) (collective).
   std::pair<double, bool> set_eroded_fraction(const ErodedFractionField<dim> &field, double time);
@@ -130,6 +133,8 @@ private:
   void go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy, const Vector &displacement);
   void setup_constraints();
   void setup_states();
+  /// The stress a point starts from: confined by its suction (the total stress σ' + u_w I is zero).
+  static Vector6 initial_stress(const QuadraturePointData &point);
   void find_monitor();
   void solve_linear(Vector &correction);
   /// The water pressure of a reservoir on the cell's faces of the scene's reservoir boundaries.

@@ -101,7 +101,9 @@ std::unique_ptr<dealii::FunctionParser<dim>> parse_expression(const std::string 
 
 template <int dim>
 PorePressureField<dim>::PorePressureField(const Scene &scene)
-  : water_unit_weight_(scene.pore_pressure.water_unit_weight), suction_cap_(scene.pore_pressure.suction_cap)
+  : water_unit_weight_(scene.pore_pressure.water_unit_weight)
+  , suction_cap_(scene.pore_pressure.suction_cap)
+  , minimum_suction_(scene.pore_pressure.minimum_suction)
 {
   const PorePressureParameters &parameters = scene.pore_pressure;
   if (!parameters.phreatic_surface.empty())
@@ -137,10 +139,11 @@ template <int dim>
 double PorePressureField<dim>::suction(const dealii::Point<dim> &point) const
 {
   if (expression_ || suction_cap_ <= 0)
-    return 0.0;
+    return minimum_suction_;
   if (phreatic_.empty())
-    return suction_cap_;
-  return std::clamp(water_unit_weight_ * (point[1] - phreatic_height(point[0])), 0.0, suction_cap_);
+    return std::max(suction_cap_, minimum_suction_);
+  const double capillary = std::clamp(water_unit_weight_ * (point[1] - phreatic_height(point[0])), 0.0, suction_cap_);
+  return std::max(capillary, minimum_suction_);
 }
 
 template <int dim>
@@ -195,7 +198,7 @@ double ErodedFractionField<dim>::value(const dealii::Point<dim> &point, dealii::
     expression_->set_time(time);
     return expression_->value(point);
   }
-  bool inside = material_id_ >= 0 ? material == material_id_ : inside_polygon(polygon_, point[0], point[1]);
+  bool inside = material_id_ >= 0 ? material == static_cast<dealii::types::material_id>(material_id_) : inside_polygon(polygon_, point[0], point[1]);
   if (dim == 3 && !z_range_.empty())
     inside = inside && point[dim - 1] >= z_range_[0] && point[dim - 1] <= z_range_[1];
   return inside ? interpolate(history_, time) : 0.0;

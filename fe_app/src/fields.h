@@ -24,18 +24,22 @@ public:
   explicit PorePressureField(const Scene &scene);
   /// The part that grows with the self weight (≥ 0 for a phreatic surface).
   double hydrostatic(const dealii::Point<dim> &point) const;
-  /// The suction above the phreatic surface, present from the start (≥ 0).
+  /// The suction present from the start (≥ 0): capillary above the phreatic surface, never below
+  /// the scene's minimum suction.
   double suction(const dealii::Point<dim> &point) const;
   /// Height of the phreatic surface above x (−∞ where there is none): below it the soil is
   /// saturated.
   bool saturated(const dealii::Point<dim> &point) const;
-  bool active() const { return !phreatic_.empty() || expression_ != nullptr || suction_cap_ > 0; }
+  bool active() const
+  {
+    return !phreatic_.empty() || expression_ != nullptr || suction_cap_ > 0 || minimum_suction_ > 0;
+  }
 
 private:
   double phreatic_height(double x) const;
   std::vector<std::pair<double, double>> phreatic_;  ///< (x, y), x increasing
   std::unique_ptr<dealii::FunctionParser<dim>> expression_;
-  double water_unit_weight_, suction_cap_;
+  double water_unit_weight_, suction_cap_, minimum_suction_;
 };
 
 /// fe(x, t): an expression, or zones (a polygon, or a material id) whose fe follows a time table.

@@ -1,5 +1,7 @@
 #include "material_bridge.h"
 
+#include <algorithm>
+
 #include <suffusion/material/card.hpp>
 
 #include <sstream>
@@ -27,6 +29,11 @@ MaterialSet MaterialSet::with_strength_reduced(double factor) const
   for (const auto &[id, law] : laws_)
     reduced.laws_[id] = law->with_strength_reduced(factor);
   return reduced;
+}
+
+bool MaterialSet::any_hardens_to_asymptote() const
+{
+  return std::any_of(laws_.begin(), laws_.end(), [](const auto &entry) { return entry.second->hardens_to_asymptote(); });
 }
 
 std::string MaterialSet::description() const

@@ -48,6 +48,8 @@ public:
 
   const material::MaterialLaw &law(dealii::types::material_id id) const { return *laws_.at(id); }
   bool has(dealii::types::material_id id) const { return laws_.count(id) != 0; }
+  /// Whether any law hardens towards an asymptote (see MaterialLaw::hardens_to_asymptote).
+  bool any_hardens_to_asymptote() const;
   /// "id: model" for the log.
   std::string description() const;
 

@@ -159,6 +159,12 @@ void PorePressureParameters::declare(ParameterHandler &prm)
                     "it, capped at this (everywhere this, in a scene without a phreatic surface). "
                     "It is the fill's suction from placement: present before gravity loading, it "
                     "confines the skeleton at the free surfaces (an apparent cohesion).");
+  prm.declare_entry("Minimum suction", "0", Double(0, 1e6),
+                    "A suction kept everywhere, below the phreatic surface too [Pa]: an apparent "
+                    "cohesion c' ≈ s tanφ that keeps the effective confinement, and with it the "
+                    "stiffness of a pressure-dependent law, above zero at the free and the "
+                    "submerged faces. A regularisation, as the small cohesion advised for "
+                    "cohesionless soils in strength-reduction analyses; 0 = none.");
   prm.declare_entry("Reservoir boundaries", "", List(Integer(0, 255)),
                     "Boundary ids in contact with free water (the upstream face and ground): "
                     "the water pressure u_w pushes on them.");
@@ -172,6 +178,7 @@ void PorePressureParameters::parse(ParameterHandler &prm)
   expression = prm.get("Expression");
   water_unit_weight = prm.get_double("Water unit weight");
   suction_cap = prm.get_double("Suction cap");
+  minimum_suction = prm.get_double("Minimum suction");
   for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Reservoir boundaries"))
     reservoir_boundaries.push_back(id);
   prm.leave_subsection();
@@ -206,6 +213,11 @@ void ErosionParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Runaway rate ratio", "10", Double(1, 1e9),
                     "Failure needs the monitor's displacement per unit time to have grown by "
                     "this factor over its rate in the first erosion step.");
+  prm.declare_entry("Failure factor of safety", "1.1", Double(1, 2),
+                    "Without a runaway monitor, no equilibrium at the minimum step counts as the "
+                    "dike failing when the factor of safety of the last converged state is at "
+                    "most this (the upper end of the consistency bound [0.95, 1.10]); a larger "
+                    "one says the stop was local or numerical. Needs strength reduction.");
   prm.declare_entry("Output every", "1", Integer(1, 100000),
                     "A VTU every this many accepted erosion steps (and at the end).");
   prm.leave_subsection();
@@ -227,6 +239,7 @@ void ErosionParameters::parse(ParameterHandler &prm)
   strength_reduction_times = convert<std::vector<double>>(prm, "Strength reduction times");
   runaway_rate_ratio = prm.get_double("Runaway rate ratio");
   output_every = prm.get_integer("Output every");
+  failure_factor_of_safety = prm.get_double("Failure factor of safety");
   prm.leave_subsection();
 }
 
@@ -266,6 +279,18 @@ void StrengthReductionParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Runaway ratio", "100", Double(1, 1e9),
                     "A trial fails when the monitor point moves by more than this multiple of "
                     "its displacement under gravity, even where Newton still converges.");
+  prm.declare_entry("Path", "auto", Selection("auto|continued|rebuilt"),
+                    "How a trial F is reached. continued: F ramps up from the current state "
+                    "(laws without hardening memory: Mohr-Coulomb, linear elastic). rebuilt: each "
+                    "trial starts again from the initial state with the strengths divided by F "
+                    "and goes through gravity loading and the erosion history up to the current "
+                    "time (a hardening law such as Chang-Hicher, whose current state lies outside "
+                    "the reduced law's asymptotes). auto: rebuilt when a material's law hardens "
+                    "to an asymptote, continued otherwise.");
+  prm.declare_entry("Rebuilt trial halvings", "4", Integer(0, 30),
+                    "A rebuilt trial fails when a gravity or erosion step halved this many times "
+                    "below the scene's first step finds no equilibrium (fewer halvings: cheaper "
+                    "failing trials, F conservative by about the bisection's last step).");
   prm.leave_subsection();
 }
 
@@ -277,6 +302,8 @@ void StrengthReductionParameters::parse(ParameterHandler &prm)
   first_increment = prm.get_double("First increment");
   maximum_factor = prm.get_double("Maximum factor");
   runaway_ratio = prm.get_double("Runaway ratio");
+  path = prm.get("Path");
+  rebuilt_trial_halvings = prm.get_integer("Rebuilt trial halvings");
   prm.leave_subsection();
 }
 

@@ -52,6 +52,8 @@ struct PorePressureParameters
   double water_unit_weight = 9810;
   /// Capillary suction above the phreatic surface: γ_w times the height above it, capped here [Pa].
   double suction_cap = 0;
+  /// Suction kept everywhere, below the phreatic surface too: a regularising apparent cohesion [Pa].
+  double minimum_suction = 0;
   /// Faces loaded by free water (a reservoir): the traction u_w n pushes on them.
   std::vector<dealii::types::boundary_id> reservoir_boundaries;
 
@@ -73,6 +75,8 @@ struct ErosionParameters
   /// Failure needs the monitor's displacement rate to have grown this much over its first rate.
   double runaway_rate_ratio = 10;
   unsigned int output_every = 1;  ///< a VTU every N accepted steps (and the last)
+  /// No equilibrium without runaway is a failure when the factor of safety there is at most this.
+  double failure_factor_of_safety = 1.1;
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);
@@ -109,6 +113,11 @@ struct StrengthReductionParameters
   /// A trial fails when the monitor moves by more than this multiple of its displacement under
   /// gravity: the mechanism has formed even if Newton still converges.
   double runaway_ratio = 100;
+  /// "auto", "continued" (F ramps from the current state) or "rebuilt" (each trial from the
+  /// initial state through gravity and the erosion history with the reduced law).
+  std::string path = "auto";
+  /// A rebuilt trial's steps stop at the first step over 2^this.
+  unsigned int rebuilt_trial_halvings = 4;
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);

@@ -122,8 +122,12 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 
   // A strength reduction of the current state: logged, summarised, its mechanism kept.
   const auto factor_of_safety = [&](double time, double fe_max, const std::string &label) {
-    log << "Stage: strength reduction (" << label << ")" << std::endl;
-    const StrengthReductionResult reduction = reduce_strength(scene, equilibrium, gravity_motion->norm(), log);
+    log << "Stage: strength reduction (" << label << "; "
+        << (rebuilds_for_strength_reduction(scene, equilibrium) ? "each trial rebuilt from the initial state"
+                                                                : "F ramped from the current state")
+        << ")" << std::endl;
+    const StrengthReductionResult reduction = reduce_strength(
+      scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time);
     const double fos = reduction.factor_of_safety();
     log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
@@ -183,38 +187,48 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
       summary["erosion"] = {{"completed", erosion.completed}, {"reason", erosion.reason},
                             {"t_reached", erosion.time}, {"fe_max_reached", erosion.fe_max},
                             {"steps", erosion.records.size()}};
+      if (!erosion.records.empty())
+        summary["erosion"]["monitor_displacement"] =
+          std::vector<double>(erosion.records.back().monitor.begin(), erosion.records.back().monitor.begin() + dim);
       if (scene.output.write_vtu && accepted % scene.erosion.output_every != 0)
         write_solution(equilibrium, output_directory, counter++, std::nullopt);
       if (!erosion.completed)
       {
-        summary["failed"] = erosion.failed;
-        if (erosion.failed)
+        // The erosion found no equilibrium at its minimum step. That is the dike failing when the
+        // monitor ran away, or when no margin is left: the factor of safety of the last converged
+        // state within the consistency bound. A brittle law (the eroded Chang-Hicher points fail
+        // at their material-point limit, with no softening branch to shed load) loses equilibrium
+        // without a runaway precursor, so the second test is the one that decides there.
+        const auto erosion_mechanism = equilibrium.last_accepted_increment();
+        std::optional<double> fos;
+        if (scene.strength_reduction.enabled)
+        {
+          fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
+          summary["fos_before_failure"] = *fos;
+          stability.set_factor_of_safety(*fos);
+        }
+        const bool no_margin = fos && *fos <= scene.erosion.failure_factor_of_safety;
+        const bool failed = erosion.runaway || no_margin;
+        summary["failed"] = failed;
+        summary["erosion"]["monitor_rate_ratio"] = erosion.rate_ratio;
+        summary["erosion"]["runaway"] = erosion.runaway;
+        if (failed)
         {
           summary["fe_at_failure"] = erosion.fe_max;
           summary["t_at_failure"] = erosion.time;
+          summary["failure_evidence"] = erosion.runaway ? "runaway monitor" : "no margin left (factor of safety)";
           log << "Failure by erosion at t = " << fixed(erosion.time, 5) << ", fe max " << fixed(erosion.fe_max, 5)
-              << std::endl;
+              << " (" << (erosion.runaway ? "the monitor ran away" : "no equilibrium, factor of safety " + fixed(*fos, 4))
+              << ")" << std::endl;
           // The motion of the last converged step before the failure: the mechanism forming.
-          mechanism = equilibrium.last_accepted_increment();
+          mechanism = erosion_mechanism;
           mechanism_caption = "displacement increment of the last converged erosion step, t = " +
                               fixed(erosion.time, 4) + ", fe max " + fixed(erosion.fe_max, 4);
         }
         else
-          log << "Erosion stopped: " << erosion.reason << std::endl;
-        if (scene.strength_reduction.enabled)
-        {
-          // The consistency check: a structure that has just failed by erosion has F close to 1.
-          const auto failure_mechanism = mechanism;
-          const std::string failure_caption = mechanism_caption;
-          const double fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
-          summary["fos_before_failure"] = fos;
-          stability.set_factor_of_safety(fos);
-          if (erosion.failed)
-          {
-            mechanism = failure_mechanism;
-            mechanism_caption = failure_caption;
-          }
-        }
+          log << "Erosion stopped: " << erosion.reason
+              << (fos ? ", factor of safety " + fixed(*fos, 4) + " there: not a failure of the dike" : std::string())
+              << std::endl;
       }
     }
     if (mechanism)

@@ -62,24 +62,120 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
   return result;
 }
 
+namespace
+{
+/// Gravity from zero to the full self weight with `materials`, in the scene's increments; each
+/// step logged when `log_steps`.
+template <int dim>
+ContinuationResult load_by_gravity(const Scene &scene, Equilibrium<dim> &equilibrium, const MaterialSet &materials,
+                                   double minimum_step_fraction, dealii::ConditionalOStream &log, bool log_steps)
+{
+  const double first_step = 1.0 / scene.gravity.increments;
+  return continue_parameter(
+    0.0, 1.0, first_step, minimum_step_fraction * first_step, 1.0, scene.solver.maximum_iterations / 4,
+    [&](double factor, double extrapolation) {
+      StepOutcome outcome = equilibrium.solve_step({factor, &materials}, extrapolation);
+      if (outcome.converged)
+        equilibrium.accept_step();
+      if (log_steps)
+      {
+        if (scene.output.verbose)
+          print_residuals(log, outcome);
+        log << "  gravity " << std::setw(6) << std::fixed << std::setprecision(3) << factor << ": "
+            << (outcome.converged ? "converged" : "not converged (" + outcome.reason + ")") << " in "
+            << outcome.iterations << " iterations" << std::endl;
+      }
+      return outcome;
+    });
+}
+
+/// One erosion step to time t with `materials`: fe from the field at t, then a Newton solve
+/// (the caller accepts it). Returns the outcome and the largest fe in the mesh.
+template <int dim>
+std::pair<StepOutcome, double> erosion_step(const Scene &scene, Equilibrium<dim> &equilibrium,
+                                            const MaterialSet &materials, const ErodedFractionField<dim> &field,
+                                            double time, double extrapolation)
+{
+  const auto [fe_max, admissible] = equilibrium.set_eroded_fraction(field, time);
+  if (!admissible)
+    throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));
+  return {equilibrium.solve_step({1.0, &materials}, extrapolation), fe_max};
+}
+
+/// A trial F reached by ramping F up from the largest value known to hold (the reference); the
+/// reference moves up with every converged step. Each step fails when the monitor runs away.
+template <int dim>
+ContinuationResult ramp_strength_reduction(const Scene &scene, Equilibrium<dim> &equilibrium, double from, double to,
+                                           const dealii::Tensor<1, dim> &reference_monitor, double runaway,
+                                           dealii::ConditionalOStream &log)
+{
+  return continue_parameter(
+    from, to, to - from, 0.5 * scene.strength_reduction.tolerance, HUGE_VAL, scene.solver.maximum_iterations / 4,
+    [&](double factor, double extrapolation) {
+      const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
+      StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
+      if (outcome.converged && runaway > 0 &&
+          (equilibrium.monitor_displacement(true) - reference_monitor).norm() > runaway)
+      {
+        outcome.converged = false;
+        outcome.reason = "runaway displacement at the monitor";
+      }
+      if (outcome.converged)
+        equilibrium.accept_step();
+      if (scene.output.verbose)
+      {
+        log << "    F " << std::fixed << std::setprecision(5) << factor << (outcome.converged ? " converged" : " failed");
+        print_residuals(log, outcome);
+      }
+      return outcome;
+    });
+}
+
+/// A trial F reached by rebuilding the state with the reduced strengths: from the initial
+/// state, gravity loading and then the erosion history up to `time`. It holds when every stage
+/// finds equilibrium (down to its minimum step).
+template <int dim>
+ContinuationResult rebuild_with_reduced_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double factor,
+                                                 const ErodedFractionField<dim> *field, double time,
+                                                 dealii::ConditionalOStream &log)
+{
+  const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
+  equilibrium.return_to_initial_state(reduced);
+  const double minimum_step_fraction = std::ldexp(1.0, -static_cast<int>(scene.strength_reduction.rebuilt_trial_halvings));
+  ContinuationResult gravity =
+    load_by_gravity(scene, equilibrium, reduced, minimum_step_fraction, log, scene.output.verbose);
+  if (!gravity.reached || field == nullptr || time <= 0)
+  {
+    gravity.value = gravity.reached ? factor : 0.0;
+    gravity.failed_at = factor;
+    return gravity;
+  }
+  const ErosionParameters &erosion = scene.erosion;
+  ContinuationResult history = continue_parameter(
+    0.0, time, erosion.first_step, std::max(erosion.minimum_step, minimum_step_fraction * erosion.first_step),
+    erosion.maximum_step, scene.solver.maximum_iterations / 4,
+    [&](double t, double extrapolation) {
+      const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
+      if (outcome.converged)
+        equilibrium.accept_step();
+      if (scene.output.verbose)
+        log << "    F " << std::fixed << std::setprecision(5) << factor << ", t " << std::scientific
+            << std::setprecision(4) << t << (outcome.converged ? " converged" : " failed") << std::endl;
+      return outcome;
+    });
+  history.iterations += gravity.iterations;
+  history.value = history.reached ? factor : 0.0;
+  history.failed_at = factor;
+  return history;
+}
+}  // namespace
+
 template <int dim>
 std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibrium<dim> &equilibrium,
                                                      dealii::ConditionalOStream &log)
 {
-  const double first_step = 1.0 / scene.gravity.increments;
-  const ContinuationResult result = continue_parameter(
-    0.0, 1.0, first_step, scene.solver.minimum_step_fraction * first_step, 1.0, scene.solver.maximum_iterations / 4,
-    [&](double factor, double extrapolation) {
-      StepOutcome outcome = equilibrium.solve_step({factor, &equilibrium.materials()}, extrapolation);
-      if (outcome.converged)
-        equilibrium.accept_step();
-      if (scene.output.verbose)
-        print_residuals(log, outcome);
-      log << "  gravity " << std::setw(6) << std::fixed << std::setprecision(3) << factor << ": "
-          << (outcome.converged ? "converged" : "not converged (" + outcome.reason + ")") << " in "
-          << outcome.iterations << " iterations" << std::endl;
-      return outcome;
-    });
+  const ContinuationResult result =
+    load_by_gravity(scene, equilibrium, equilibrium.materials(), scene.solver.minimum_step_fraction, log, true);
   if (!result.reached)
   {
     log << "Gravity: no equilibrium beyond " << result.value << " of the self weight" << std::endl;
@@ -94,15 +190,24 @@ std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibr
 }
 
 template <int dim>
-StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium,
-                                        double gravity_motion, dealii::ConditionalOStream &log)
+bool rebuilds_for_strength_reduction(const Scene &scene, const Equilibrium<dim> &equilibrium)
+{
+  const std::string &path = scene.strength_reduction.path;
+  return path == "rebuilt" || (path == "auto" && equilibrium.materials().any_hardens_to_asymptote());
+}
+
+template <int dim>
+StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
+                                        dealii::ConditionalOStream &log, const ErodedFractionField<dim> *field,
+                                        double time)
 {
   const StrengthReductionParameters &parameters = scene.strength_reduction;
+  const bool rebuild = rebuilds_for_strength_reduction(scene, equilibrium);
   StrengthReductionResult result;
   equilibrium.save();
   equilibrium.remember_reference();
   const dealii::Tensor<1, dim> reference_monitor = equilibrium.monitor_displacement();
-  const double runaway = parameters.runaway_ratio * gravity_motion;
+  const double runaway = gravity_motion > 0 ? parameters.runaway_ratio * gravity_motion : 0.0;
   double increment = parameters.first_increment;
   double next = 1 + increment;
 
@@ -110,29 +215,11 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
   {
     StrengthReductionTrial trial;
     trial.factor = std::min(next, parameters.maximum_factor);
-    // A trial ramps F from the largest value known to hold: the reference moves up with it.
-    const ContinuationResult ramp = continue_parameter(
-      result.lower, trial.factor, trial.factor - result.lower, 0.5 * parameters.tolerance, HUGE_VAL,
-      scene.solver.maximum_iterations / 4, [&](double factor, double extrapolation) {
-        const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
-        StepOutcome outcome = equilibrium.solve_step({1.0, &reduced}, extrapolation);
-        if (outcome.converged && gravity_motion > 0 &&
-            (equilibrium.monitor_displacement(true) - reference_monitor).norm() > runaway)
-        {
-          outcome.converged = false;
-          outcome.reason = "runaway displacement at the monitor";
-        }
-        if (outcome.converged)
-          equilibrium.accept_step();
-        if (scene.output.verbose)
-        {
-          log << "    F " << std::fixed << std::setprecision(5) << factor << (outcome.converged ? " converged" : " failed");
-          print_residuals(log, outcome);
-        }
-        return outcome;
-      });
+    const ContinuationResult ramp =
+      rebuild ? rebuild_with_reduced_strength(scene, equilibrium, trial.factor, field, time, log)
+              : ramp_strength_reduction(scene, equilibrium, result.lower, trial.factor, reference_monitor, runaway, log);
     trial.iterations = ramp.iterations;
-    trial.reached = ramp.value;
+    trial.reached = std::max(ramp.value, result.lower);
     trial.monitor_motion = (equilibrium.monitor_displacement() - reference_monitor).norm();
     trial.held = ramp.reached;
     trial.reason = ramp.reason;
@@ -156,7 +243,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     }
     else
     {
-      // The ramp stopped where a step of less than the tolerance failed: that bounds F from above.
+      // The trial stopped where a step of less than the tolerance failed: that bounds F from above.
       result.upper = std::min(trial.factor, ramp.failed_at);
       result.mechanism = equilibrium.last_accepted_increment();
       // The way to the failed trial may have passed factors that hold: they raise the lower end.
@@ -201,10 +288,8 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
       const ContinuationResult segment = continue_parameter(
         result.time, target, step, parameters.minimum_step, parameters.maximum_step,
         scene.solver.maximum_iterations / 4, [&](double time, double extrapolation) {
-          const auto [fe_max, admissible] = equilibrium.set_eroded_fraction(field, time);
-          if (!admissible)
-            throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));
-          StepOutcome outcome = equilibrium.solve_step({1.0, &equilibrium.materials()}, extrapolation);
+          const auto [outcome, fe_max] =
+            erosion_step(scene, equilibrium, equilibrium.materials(), field, time, extrapolation);
           if (scene.output.verbose)
             print_residuals(log, outcome);
           if (!outcome.converged)
@@ -240,9 +325,10 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
       {
         result.failed_at = segment.failed_at;
         // A limit point: the displacement per unit time grows without bound as it is approached.
-        result.failed = first_rate > 0 && latest_rate > parameters.runaway_rate_ratio * first_rate;
-        result.reason = result.failed ? "no equilibrium at the minimum step, the monitor running away"
-                                      : "no equilibrium at the minimum step without runaway (" + segment.reason + ")";
+        result.rate_ratio = first_rate > 0 ? latest_rate / first_rate : 0.0;
+        result.runaway = first_rate > 0 && latest_rate > parameters.runaway_rate_ratio * first_rate;
+        result.reason = result.runaway ? "no equilibrium at the minimum step, the monitor running away"
+                                       : "no equilibrium at the minimum step without runaway (" + segment.reason + ")";
         return result;
       }
     }
@@ -256,8 +342,12 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
 
 template std::optional<dealii::Tensor<1, 2>> apply_gravity(const Scene &, Equilibrium<2> &, dealii::ConditionalOStream &);
 template std::optional<dealii::Tensor<1, 3>> apply_gravity(const Scene &, Equilibrium<3> &, dealii::ConditionalOStream &);
-template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<2> &, double, dealii::ConditionalOStream &);
-template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<3> &, double, dealii::ConditionalOStream &);
+template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<2> &, double, dealii::ConditionalOStream &,
+                                                 const ErodedFractionField<2> *, double);
+template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<3> &, double, dealii::ConditionalOStream &,
+                                                 const ErodedFractionField<3> *, double);
+template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<2> &);
+template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<3> &);
 template ErosionResult erode(const Scene &, Equilibrium<2> &, const ErodedFractionField<2> &, dealii::ConditionalOStream &,
                              const std::function<void(const ErosionRecord &)> &, const std::function<void(double)> &);
 template ErosionResult erode(const Scene &, Equilibrium<3> &, const ErodedFractionField<3> &, dealii::ConditionalOStream &,

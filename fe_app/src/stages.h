@@ -64,12 +64,19 @@ struct StrengthReductionResult
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
 };
 
-/// Bisection on F from the current (converged) state, to the scene's tolerance. The states and
-/// displacements are returned to where they were before. `gravity_motion` is the monitor's displacement under gravity,
-/// the scale of the runaway criterion.
+/// Bisection on F to the scene's tolerance, at the current (converged) state: the erosion state
+/// at `time` of `field` (none: after gravity). Each trial either ramps F from the current state
+/// or rebuilds the state with the reduced strengths (Strength reduction/Path). The states and
+/// displacements are returned to where they were before. `gravity_motion` is the monitor's
+/// displacement under gravity, the scale of the runaway criterion of ramped trials.
 template <int dim>
-StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium,
-                                        double gravity_motion, dealii::ConditionalOStream &log);
+StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
+                                        dealii::ConditionalOStream &log,
+                                        const ErodedFractionField<dim> *field = nullptr, double time = 0);
+/// Whether the scene's strength reduction rebuilds each trial's state (the path "rebuilt", or
+/// "auto" with a law that hardens to an asymptote).
+template <int dim>
+bool rebuilds_for_strength_reduction(const Scene &scene, const Equilibrium<dim> &equilibrium);
 /// One accepted erosion step.
 struct ErosionRecord
 {
@@ -82,7 +89,9 @@ struct ErosionResult
 {
   bool completed = false;  ///< the end time was reached
   /// No equilibrium at the minimum step while the monitor's displacement rate ran away.
-  bool failed = false;
+  bool runaway = false;
+  /// The monitor's displacement rate in the last converged step over that in the first.
+  double rate_ratio = 0;
   std::string reason;           ///< why the erosion stopped before the end time
   double time = 0, fe_max = 0;  ///< the last converged step
   double failed_at = 0;         ///< the time of the last step that found no equilibrium

@@ -35,7 +35,10 @@ BatchReport ChangHicherMaterial::integrate(const PointBatch &batch) const
                     ChangHicherMaterialState &end, Matrix6 *tangent) {
         // A batch without eroded fractions keeps each point's.
         const double fe = eroded_fraction ? *eroded_fraction : start.point_.eroded_fraction;
-        const IntegrationReport report = law_.integrate_substepped(start.point_, increment, fe, end.point_, tangent);
+        IntegrationOptions options;
+        options.max_substeps = max_substeps;
+        const IntegrationReport report =
+            law_.integrate_substepped(start.point_, increment, fe, end.point_, tangent, options);
         if (report.status == IntegrationStatus::ok)
           end.plastic_measure_ = plastic_measure(end.point_);
         return report;

@@ -34,6 +34,7 @@ public:
   const ChangHicherLaw &law() const { return law_; }
 
   std::string model() const override { return "chang-hicher"; }
+  bool hardens_to_asymptote() const override { return true; }
   /// A virgin state at the stress with the card's e0 as its void ratio.
   std::unique_ptr<MaterialState> create_state(const Vector6 &stress) const override;
   BatchReport integrate(const PointBatch &batch) const override;
@@ -47,5 +48,10 @@ private:
 
   ChangHicherLaw law_;
   std::array<double, max_planes> sliding_weights_{};  ///< 2 w_α / l
+  /// A structure's Newton iterate may ask a point for an increment it cannot follow (beyond an
+  /// asymptote): such points usually need ever smaller sub-steps and fail at the end. Past
+  /// 1/256 of the increment the point rejects the iterate at once and the line search shortens
+  /// it; the point driver keeps the law's 1/100,000.
+  static constexpr int max_substeps = 4096;
 };
 }  // namespace suffusion::material

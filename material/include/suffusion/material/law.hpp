@@ -83,6 +83,12 @@ public:
   /// Mohr–Coulomb divides c, tan φ and tan ψ (ψ never above the reduced φ); Chang–Hicher divides
   /// tan Φ_μ and tan Φ_0; a linear-elastic law returns a copy of itself.
   virtual std::unique_ptr<MaterialLaw> with_strength_reduced(double factor) const = 0;
+
+  /// Whether the law hardens towards a strength asymptote: a state it reached may then lie
+  /// outside the admissible set of its strength-reduced copy (a plane mobilised beyond the
+  /// reduced asymptote), and strength reduction must rebuild the state with the reduced law
+  /// instead of continuing from it.
+  virtual bool hardens_to_asymptote() const { return false; }
 };
 
 /// The law a card describes. Throws CardError if its parameters cannot make one.

@@ -1,0 +1,41 @@
+"""The verdict table of an erosion run: factors of safety against erosion progress, the failure,
+the wall time and where the outputs are.
+
+usage: verdict.py OUTPUT_DIR [OUTPUT_DIR ...]   (each a suffusion-fe output folder)"""
+import json
+import sys
+
+
+def number(value, digits):
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def verdict(folder):
+    with open(f"{folder}/summary.json") as file:
+        summary = json.load(file)
+    rows = [("FoS before erosion", number(summary.get("fos_initial"), 3))]
+    for entry in summary.get("fos_at", [])[1:]:
+        rows.append((f"FoS {entry['label']} (t = {entry['t']:.4f}, fe max {100 * entry['fe_max']:.2f} %)",
+                     number(entry["fos"], 3)))
+    erosion = summary.get("erosion", {})
+    if summary.get("failed"):
+        rows.append(("failure", f"t = {summary['t_at_failure']:.4f}, fe max {100 * summary['fe_at_failure']:.2f} % "
+                                f"({summary.get('failure_evidence', '')})"))
+    elif erosion.get("completed"):
+        rows.append(("failure", f"none up to t = {erosion['t_reached']:.4f} (fe max {100 * erosion['fe_max_reached']:.2f} %)"))
+    else:
+        rows.append(("failure", f"none; erosion stopped at t = {erosion.get('t_reached', 0):.4f}: {erosion.get('reason', '')}"))
+    rows.append(("wall time", f"{summary['wall_seconds']:.1f} s on {summary['ranks']} rank(s), "
+                              f"{summary['newton_iterations_total']} Newton iterations"))
+    rows.append(("outputs", f"{folder}/ (summary.json, stability.csv/png, mechanism.png, solution-*.vtu)"))
+    width = max(len(label) for label, _ in rows)
+    print(f"{summary['scene']}")
+    for label, value in rows:
+        print(f"  {label.ljust(width)}  {value}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    for folder in sys.argv[1:]:
+        verdict(folder)
