@@ -118,21 +118,37 @@ TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
   }
 }
 
-TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
+/// Runs a scene on 1 and on 2 MPI ranks into FOLDER/one and FOLDER/two; their summaries.
+std::pair<nlohmann::json, nlohmann::json> run_on_one_and_two_ranks(const std::string &scene, const std::string &folder)
 {
-  const std::string folder = fresh_folder("ranks");
-  const std::string scene = SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm";
   const std::string mpirun = "OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np ";
-  const CommandResult one = run(scene + " --output " + folder + "/one", mpirun + "1 ");
-  ASSERT_EQ(one.status, 0) << one.output;
-  const CommandResult two = run(scene + " --output " + folder + "/two", mpirun + "2 ");
-  ASSERT_EQ(two.status, 0) << two.output;
   const auto read = [](const std::string &path) {
     std::ifstream in(path);
     return nlohmann::json::parse(in);
   };
-  const nlohmann::json a = read(folder + "/one/summary.json"), b = read(folder + "/two/summary.json");
+  for (const std::string ranks : {"1", "2"})
+  {
+    const CommandResult result = run(scene + " --output " + folder + (ranks == "1" ? "/one" : "/two"), mpirun + ranks + " ");
+    EXPECT_EQ(result.status, 0) << result.output;
+  }
+  return {read(folder + "/one/summary.json"), read(folder + "/two/summary.json")};
+}
+
+TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
+{
+  const std::string folder = fresh_folder("ranks");
+  const auto [a, b] = run_on_one_and_two_ranks(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm", folder);
   EXPECT_EQ(b["ranks"], 2);
   EXPECT_NEAR(a["fos_initial"].get<double>(), b["fos_initial"].get<double>(), 0.005);
   EXPECT_TRUE(std::filesystem::exists(folder + "/two/solution-0000.0001.vtu"));
+}
+
+TEST(CommandLine, OneAndTwoRanksStopTheErosionAtTheSameErodedFraction)
+{
+  const std::string folder = fresh_folder("erosion_ranks");
+  const auto [a, b] = run_on_one_and_two_ranks(SUFFUSION_TEST_SCENES "/dike_toe_coarse.prm", folder);
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_NEAR(a["erosion"]["fe_max_reached"].get<double>(), b["erosion"]["fe_max_reached"].get<double>(), 0.005);
+  const double settlement = a["erosion"]["monitor_displacement"][1].get<double>();
+  EXPECT_NEAR(b["erosion"]["monitor_displacement"][1].get<double>(), settlement, 1e-3 * std::abs(settlement));
 }
