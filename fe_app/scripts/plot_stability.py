@@ -26,7 +26,10 @@ def main(csv_path, png_path):
 
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.5, 6), sharex=True)
     if fos_points:
-        top.plot([p[0] for p in fos_points], [p[1] for p in fos_points], "o-", color="tab:blue")
+        # Computed states only: the dotted line guides the eye, it is not computed in between.
+        top.plot([p[0] for p in fos_points], [p[1] for p in fos_points], "o:", color="tab:blue")
+        for fe_percent, fos in fos_points:
+            top.annotate(f"{fos:.3f}", (fe_percent, fos), textcoords="offset points", xytext=(6, 6), fontsize=8)
     else:
         top.text(0.5, 0.5, "no factor of safety computed", transform=top.transAxes, ha="center", color="gray")
     top.axhline(1.0, color="tab:red", linewidth=0.8, linestyle="--")

@@ -1,10 +1,7 @@
 // The equilibrium solver: the elastic gravity column against the exact answer, the assembled
 // tangent against finite differences of the residual, and Newton's convergence rate.
 
-#include "equilibrium.h"
-#include "geometry.h"
-#include "material_bridge.h"
-#include "scene.h"
+#include "problem.h"
 #include "stages.h"
 
 #include <deal.II/base/conditional_ostream.h>
@@ -20,29 +17,6 @@ using namespace suffusion::fe;
 
 namespace
 {
-/// A scene with its mesh and laws, ready to solve.
-template <int dim>
-struct Problem
-{
-  explicit Problem(const std::string &file, const std::string &linear_solver = "auto")
-    : scene(read(file, linear_solver)), materials(scene), pore_pressure(scene), triangulation(MPI_COMM_WORLD)
-  {
-    create_mesh(scene, triangulation);
-    equilibrium = std::make_unique<Equilibrium<dim>>(scene, triangulation, materials, pore_pressure);
-  }
-  static Scene read(const std::string &file, const std::string &linear_solver)
-  {
-    Scene scene = Scene::read(file);
-    scene.solver.linear_solver = linear_solver;
-    return scene;
-  }
-  Scene scene;
-  MaterialSet materials;
-  PorePressureField<dim> pore_pressure;
-  dealii::parallel::distributed::Triangulation<dim> triangulation;
-  std::unique_ptr<Equilibrium<dim>> equilibrium;
-};
-
 const std::string shipped(const std::string &name)
 {
   return SUFFUSION_SOURCE_DIR "/fe_app/scenes/" + name;

@@ -2,9 +2,7 @@
 // of MODEL.md, 1 + e = (1 + e_s)(V/V_s)/(1 − fe), through gravity loading and erosion; and the
 // coarse dike scenes: erosion at the toe fails the dike, erosion under the crest does not.
 
-#include "equilibrium.h"
-#include "fields.h"
-#include "geometry.h"
+#include "problem.h"
 #include "simulation.h"
 #include "stages.h"
 
@@ -23,13 +21,9 @@ using namespace suffusion::fe;
 
 TEST(Erosion, VoidRatioFollowsTheSolidVolumeAtEveryPoint)
 {
-  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/column_erosion.prm");
-  const MaterialSet materials(scene);
-  const PorePressureField<2> pore_pressure(scene);
-  const ErodedFractionField<2> eroded_fraction(scene);
-  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
-  create_mesh(scene, triangulation);
-  Equilibrium<2> equilibrium(scene, triangulation, materials, pore_pressure);
+  Problem<2> problem(SUFFUSION_TEST_SCENES "/column_erosion.prm");
+  const Scene &scene = problem.scene;
+  Equilibrium<2> &equilibrium = *problem.equilibrium;
   dealii::ConditionalOStream quiet(std::cout, false);
   ASSERT_TRUE(apply_gravity(scene, equilibrium, quiet));
 
@@ -45,7 +39,7 @@ TEST(Erosion, VoidRatioFollowsTheSolidVolumeAtEveryPoint)
       }
   EXPECT_GT(gravity_change, 1e-5) << "gravity should have compressed the column";
 
-  const ErosionResult erosion = erode(scene, equilibrium, eroded_fraction, quiet, [](const ErosionRecord &) {},
+  const ErosionResult erosion = erode(scene, equilibrium, problem.eroded_fraction, quiet, [](const ErosionRecord &) {},
                                       [](double) {});
   ASSERT_TRUE(erosion.completed) << erosion.reason;
 

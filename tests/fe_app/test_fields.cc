@@ -2,9 +2,7 @@
 // it, dry and saturated unit weights, fe from an expression; the effective stress they give in an
 // elastic column; and the zone helpers.
 
-#include "equilibrium.h"
-#include "fields.h"
-#include "geometry.h"
+#include "problem.h"
 #include "stages.h"
 
 #include <deal.II/base/conditional_ostream.h>
@@ -17,14 +15,9 @@ using namespace suffusion::fe;
 
 TEST(Fields, PhreaticSurfaceSuctionAndErodedFractionAtTheQuadraturePoints)
 {
-  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/column_fields.prm");
-  const MaterialSet materials(scene);
-  const PorePressureField<2> pore_pressure(scene);
-  const ErodedFractionField<2> eroded_fraction(scene);
-  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
-  create_mesh(scene, triangulation);
-  Equilibrium<2> equilibrium(scene, triangulation, materials, pore_pressure);
-  const auto [largest, admissible] = equilibrium.set_eroded_fraction(eroded_fraction, 0.5);
+  Problem<2> problem(SUFFUSION_TEST_SCENES "/column_fields.prm");
+  Equilibrium<2> &equilibrium = *problem.equilibrium;
+  const auto [largest, admissible] = equilibrium.set_eroded_fraction(problem.eroded_fraction, 0.5);
   EXPECT_TRUE(admissible);
 
   double expected_largest = 0;
@@ -65,13 +58,10 @@ TEST(Fields, EffectiveVerticalStressOfAWetColumnIsTheBuoyantWeight)
   // σ'_v = γ_dry (10 − y) + suction (the total stress vanishes at the surface).
   Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/column_fields.prm");
   scene.erosion.enabled = false;
-  const MaterialSet materials(scene);
-  const PorePressureField<2> pore_pressure(scene);
-  dealii::parallel::distributed::Triangulation<2> triangulation(MPI_COMM_WORLD);
-  create_mesh(scene, triangulation);
-  Equilibrium<2> equilibrium(scene, triangulation, materials, pore_pressure);
+  Problem<2> problem(scene);
+  Equilibrium<2> &equilibrium = *problem.equilibrium;
   dealii::ConditionalOStream quiet(std::cout, false);
-  ASSERT_TRUE(apply_gravity(scene, equilibrium, quiet));
+  ASSERT_TRUE(apply_gravity(problem.scene, equilibrium, quiet));
   for (const auto &cell : equilibrium.dof_handler().active_cell_iterators())
     if (cell->is_locally_owned())
       for (const auto &point : equilibrium.point_data(cell))
