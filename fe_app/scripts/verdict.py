@@ -15,12 +15,18 @@ def verdict(folder):
         summary = json.load(file)
     rows = [("FoS before erosion", number(summary.get("fos_initial"), 3))]
     for entry in summary.get("fos_at", [])[1:]:
-        rows.append((f"FoS {entry['label']} (t = {entry['t']:.4f}, fe max {100 * entry['fe_max']:.2f} %)",
-                     number(entry["fos"], 3)))
+        when = f"t = {entry['t']:.4f}"
+        if not entry["label"].startswith("t ="):
+            when = f"{entry['label']}, {when}"
+        rows.append((f"FoS at fe max {100 * entry['fe_max']:.2f} % ({when})", number(entry["fos"], 3)))
     erosion = summary.get("erosion", {})
     if summary.get("failed"):
         rows.append(("failure", f"t = {summary['t_at_failure']:.4f}, fe max {100 * summary['fe_at_failure']:.2f} % "
                                 f"({summary.get('failure_evidence', '')})"))
+    elif "fos_before_failure" in summary:
+        rows.append(("failure", f"none: erosion stopped at t = {erosion['t_reached']:.4f} "
+                                f"(fe max {100 * erosion['fe_max_reached']:.2f} %) with FoS "
+                                f"{summary['fos_before_failure']:.3f} there (a local or numerical stop)"))
     elif erosion.get("completed"):
         rows.append(("failure", f"none up to t = {erosion['t_reached']:.4f} (fe max {100 * erosion['fe_max_reached']:.2f} %)"))
     else:

@@ -216,7 +216,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         {
           summary["fe_at_failure"] = erosion.fe_max;
           summary["t_at_failure"] = erosion.time;
-          summary["failure_evidence"] = erosion.runaway ? "runaway monitor" : "no margin left (factor of safety)";
+          summary["failure_evidence"] = erosion.runaway ? "runaway monitor" : "no margin left: factor of safety " + fixed(*fos, 3);
           log << "Failure by erosion at t = " << fixed(erosion.time, 5) << ", fe max " << fixed(erosion.fe_max, 5)
               << " (" << (erosion.runaway ? "the monitor ran away" : "no equilibrium, factor of safety " + fixed(*fos, 4))
               << ")" << std::endl;
