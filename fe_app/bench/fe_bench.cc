@@ -1,7 +1,7 @@
 // suffusion-fe-bench --table NAME [--out-dir DIR] [--repeat N]: speed against error of the FE
 // application. Runs the validation scenes with overridden settings (mesh, element degree, load
-// increments, bisection tolerance, Newton ceiling, linear solver) and prints one markdown table per
-// study on rank 0: per row the setting, cells, dofs, FoS, its error against the reference named in
+// increments, bisection tolerance, Newton ceiling, linear solver) and the coarse dike's erosion
+// (contact-plane rule, erosion step, mesh), and prints one markdown table per study on rank 0: per row the setting, cells, dofs, FoS, its error against the reference named in
 // the title, the bracket, Newton iterations, the wall time and its split. Results and commands:
 // fe_app/README.md ("Validation and benchmarks") and fe_app/bench/latest.md.
 
@@ -37,6 +37,7 @@ const std::string ssnp006_scene = repository + "/fe_app/bench/ssnp006_coarse.prm
 const std::string infinite_slope_scene = repository + "/fe_app/scenes/infinite_slope.prm";
 const std::string k0_column_scene = repository + "/fe_app/scenes/k0_column.prm";
 const std::string column_3d_scene = repository + "/fe_app/bench/column_3d.prm";
+const std::string dike_toe_scene = repository + "/tests/fe_app/scenes/dike_toe_coarse.prm";
 
 // The references of FE.md. Errors are taken against the limit-equilibrium values where a slope has
 // one (a single precise number); the titles also name the FE references.
@@ -58,6 +59,13 @@ struct Row
 /// The error of a row: |FoS − reference| for a slope, the stress error for the K0 column.
 using ErrorMeasure = std::function<std::optional<double>(const Scene &, const json &summary, MPI_Comm)>;
 
+/// A column of a table beyond the common ones: its header and its cell from a run's summary.
+struct Column
+{
+  std::string header;
+  std::function<std::string(const json &summary)> cell;
+};
+
 struct Table
 {
   std::string key;    ///< folder name of its runs
@@ -65,6 +73,7 @@ struct Table
   std::string setting_header;
   ErrorMeasure error;
   std::vector<Row> rows;
+  std::vector<Column> extra_columns = {};  ///< printed after the bracket
 };
 
 /// A scene of the studies: read, then changed by `change`. Every run writes its VTU (the output
@@ -186,9 +195,11 @@ std::string table_line(const std::vector<std::string> &cells)
 void run_table(const Table &table, const std::string &out_dir, unsigned int repeats, MPI_Comm communicator)
 {
   const bool root = dealii::Utilities::MPI::this_mpi_process(communicator) == 0;
-  const std::vector<std::string> header = {table.setting_header, "cells", "dofs", "FoS", "error", "bracket",
-                                           "Newton its", "wall [s]", "material [s]", "assembly [s]",
-                                           "linear solve [s]", "output [s]"};
+  std::vector<std::string> header = {table.setting_header, "cells", "dofs", "FoS", "error", "bracket"};
+  for (const Column &column : table.extra_columns)
+    header.push_back(column.header);
+  header.insert(header.end(), {"Newton its", "wall [s]", "material [s]", "assembly [s]", "linear solve [s]",
+                               "output [s]"});
   if (root)
   {
     std::cout << "\n### " << table.title << "\n\n" << table_line(header) << "\n|";
@@ -218,8 +229,11 @@ void run_table(const Table &table, const std::string &out_dir, unsigned int repe
                    {std::to_string(summary["cells"].get<unsigned long>()),
                     std::to_string(summary["dofs"].get<unsigned long>()),
                     fos.is_null() ? (summary["failed"].get<bool>() ? "failed" : "—") : format("%.4f", fos.get<double>()),
-                    error ? format(fos.is_null() ? "%.1e" : "%.4f", *error) : "—", bracket,
-                    std::to_string(summary["newton_iterations_total"].get<unsigned int>()),
+                    error ? format(fos.is_null() ? "%.1e" : "%.4f", *error) : "—", bracket});
+      for (const Column &column : table.extra_columns)
+        cells.push_back(column.cell(summary));
+      cells.insert(cells.end(),
+                   {std::to_string(summary["newton_iterations_total"].get<unsigned int>()),
                     format("%.3g", summary["wall_seconds"].get<double>()),
                     format("%.3g", timings["material_updates"].get<double>()),
                     format("%.3g", timings["assembly"].get<double>()),
@@ -351,6 +365,50 @@ Table solver_table()
   return table;
 }
 
+/// The coarse dike with the suffusion zone at its toe, erosion only (no strength reduction: the
+/// rebuilt trials would dominate every row): how far erosion gets (fe) and the crest settlement
+/// there against the contact-plane rule, the erosion step and the mesh. No reference: the rows
+/// are read against each other.
+Table erosion_table(const std::string &out_dir, MPI_Comm communicator)
+{
+  const std::vector<Column> columns = {
+    {"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
+    {"crest settlement [mm]",
+     [](const json &summary) { return format("%.4f", -1e3 * summary["erosion"]["monitor_displacement"][1].get<double>()); }}};
+  Table table{"erosion",
+              "Dike, suffusion zone at the downstream toe, erosion without strength reduction (Q2, MUMPS): where "
+              "the erosion stops against the law's contact-plane rule, the erosion step and the mesh",
+              "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {}, columns};
+  std::ifstream card_file(repository + "/material/cards/dike_fill.json");
+  const json card = json::parse(card_file);
+  std::filesystem::create_directories(out_dir + "/cards");
+  for (const std::string rule : {"bazant-oh-21", "bazant-oh-33", "bazant-oh-37"})
+  {
+    json ruled = card;
+    ruled["planes"] = rule;
+    const std::string path = out_dir + "/cards/dike_fill_" + rule + ".json";
+    if (dealii::Utilities::MPI::this_mpi_process(communicator) == 0)
+      std::ofstream(path) << ruled.dump() << "\n";
+    table.rows.push_back({"h = 2 m, " + rule, scene_with(dike_toe_scene, [&](Scene &scene) {
+                            scene.materials.cards[1] = path;
+                          })});
+  }
+  table.rows.push_back({"h = 2 m, erosion steps halved (first 0.025, largest 0.05)",
+                        scene_with(dike_toe_scene, [](Scene &scene) {
+                          scene.erosion.first_step = 0.025;
+                          scene.erosion.maximum_step = 0.05;
+                        })});
+  table.rows.push_back({"h = 1 m (the shipped mesh), 15 Newton its", scene_with(dike_toe_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike.msh";
+                        })});
+  table.rows.push_back({"h = 1 m, 30 Newton its (the default scene's)", scene_with(dike_toe_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike.msh";
+                          scene.solver.maximum_iterations = 30;
+                        })});
+  MPI_Barrier(communicator);  // every rank reads the cards rank 0 wrote
+  return table;
+}
+
 /// This process's row of the ranks table; run under mpirun -np 1 and -np 2 and combine.
 Table ranks_table(MPI_Comm communicator)
 {
@@ -362,7 +420,7 @@ Table ranks_table(MPI_Comm communicator)
           {{std::to_string(ranks), griffiths_lane(ranks_refinement)}}};
 }
 
-std::vector<Table> tables_named(const std::string &name, MPI_Comm communicator)
+std::vector<Table> tables_named(const std::string &name, const std::string &out_dir, MPI_Comm communicator)
 {
   std::vector<Table> tables;
   const auto wanted = [&name](const std::string &key) { return name == key || name == "all"; };
@@ -391,6 +449,8 @@ std::vector<Table> tables_named(const std::string &name, MPI_Comm communicator)
     tables.push_back(solver_table());
   if (wanted("ranks"))
     tables.push_back(ranks_table(communicator));
+  if (wanted("erosion"))
+    tables.push_back(erosion_table(out_dir, communicator));
   return tables;
 }
 }  // namespace
@@ -410,7 +470,7 @@ int main(int argc, char **argv)
   app.add_option("--table", table_name, "The study")
     ->required()
     ->check(CLI::IsMember({"validation", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
-                           "ranks", "all"}));
+                           "ranks", "erosion", "all"}));
   app.add_option("--out-dir", out_dir, "Folder of the runs' outputs (scratch)");
   app.add_option("--repeat", repeats, "Runs per row; the row shows the run of median wall time")
     ->check(CLI::PositiveNumber);
@@ -427,7 +487,7 @@ int main(int argc, char **argv)
 
   try
   {
-    const std::vector<Table> tables = tables_named(table_name, MPI_COMM_WORLD);
+    const std::vector<Table> tables = tables_named(table_name, out_dir, MPI_COMM_WORLD);
     if (root)
       std::cout << "suffusion-fe-bench --table " << table_name << " on "
                 << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " rank(s), " << repeats
