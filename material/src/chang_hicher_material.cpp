@@ -10,6 +10,7 @@ ChangHicherMaterial::ChangHicherMaterial(const ChangHicherParameters &parameters
   make_plane_rule(parameters.planes, rule);  // the law's constructor has accepted the name
   for (int plane = 0; plane < law_.n_planes(); ++plane)
     sliding_weights_[plane] = 2.0 * rule.weights[plane] / parameters.branch_length;
+  options_.max_substeps = 4096;
 }
 
 double ChangHicherMaterial::plastic_measure(const ChangHicherState &point) const
@@ -35,10 +36,8 @@ BatchReport ChangHicherMaterial::integrate(const PointBatch &batch) const
                     ChangHicherMaterialState &end, Matrix6 *tangent) {
         // A batch without eroded fractions keeps each point's.
         const double fe = eroded_fraction ? *eroded_fraction : start.point_.eroded_fraction;
-        IntegrationOptions options;
-        options.max_substeps = max_substeps;
         const IntegrationReport report =
-            law_.integrate_substepped(start.point_, increment, fe, end.point_, tangent, options);
+            law_.integrate_substepped(start.point_, increment, fe, end.point_, tangent, options_);
         if (report.status == IntegrationStatus::ok)
           end.plastic_measure_ = plastic_measure(end.point_);
         return report;

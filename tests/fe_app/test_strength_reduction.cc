@@ -2,9 +2,8 @@
 // slope (every surface point at the apex of Mohr–Coulomb), and a trial above the factor of safety
 // that must fail, not hang.
 
+#include "problem.h"
 #include "simulation.h"
-#include "equilibrium.h"
-#include "geometry.h"
 #include "stages.h"
 
 #include <deal.II/base/conditional_ostream.h>
@@ -23,22 +22,14 @@ using namespace suffusion::fe;
 
 namespace
 {
-/// A dry test scene after gravity loading.
-struct LoadedSlope
+/// A test scene after gravity loading.
+struct LoadedSlope : Problem<2>
 {
-  explicit LoadedSlope(const std::string &name)
-    : scene(Scene::read(SUFFUSION_TEST_SCENES "/" + name)), materials(scene), dry(scene), triangulation(MPI_COMM_WORLD)
+  explicit LoadedSlope(const std::string &name) : Problem<2>(SUFFUSION_TEST_SCENES "/" + name)
   {
-    create_mesh(scene, triangulation);
-    equilibrium = std::make_unique<Equilibrium<2>>(scene, triangulation, materials, dry);
     dealii::ConditionalOStream quiet(std::cout, false);
     gravity = apply_gravity(scene, *equilibrium, quiet);
   }
-  Scene scene;
-  MaterialSet materials;
-  PorePressureField<2> dry;
-  dealii::parallel::distributed::Triangulation<2> triangulation;
-  std::unique_ptr<Equilibrium<2>> equilibrium;
   std::optional<dealii::Tensor<1, 2>> gravity;
 };
 

@@ -50,8 +50,8 @@ private:
   std::array<double, max_planes> sliding_weights_{};  ///< 2 w_α / l
   /// A structure's Newton iterate may ask a point for an increment it cannot follow (beyond an
   /// asymptote): such points usually need ever smaller sub-steps and fail at the end. Past
-  /// 1/256 of the increment the point rejects the iterate at once and the line search shortens
-  /// it; the point driver keeps the law's 1/100,000.
-  static constexpr int max_substeps = 4096;
+  /// 1/4096 of the increment the point rejects the iterate at once and the line search shortens
+  /// it; the point driver keeps the law's 1/100,000. Set once, read by every update.
+  IntegrationOptions options_;
 };
 }  // namespace suffusion::material
