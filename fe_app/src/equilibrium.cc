@@ -384,7 +384,7 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
             cell_matrix(i, j) += shape_strain[i].dot(tangent_shape_strain[j]) * JxW;
       }
     }
-    add_reservoir_load(cell, request.gravity_factor, face_values, cell_rhs);
+    add_surface_loads(cell, request.gravity_factor, face_values, cell_rhs);
     cell->get_dof_indices(dof_indices);
     if (tangent)
       constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
@@ -400,30 +400,40 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
 }
 
 template <int dim>
-void Equilibrium<dim>::add_reservoir_load(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
-                                          double gravity_factor, dealii::FEFaceValues<dim> &face_values,
-                                          dealii::Vector<double> &cell_rhs) const
+void Equilibrium<dim>::add_surface_loads(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+                                         double gravity_factor, dealii::FEFaceValues<dim> &face_values,
+                                         dealii::Vector<double> &cell_rhs) const
 {
   const auto &reservoir = scene_.pore_pressure.reservoir_boundaries;
-  if (reservoir.empty())
+  const auto &surface_pressure = scene_.boundaries.surface_pressure;
+  if (reservoir.empty() && surface_pressure.empty())
     return;
   for (const unsigned int f : cell->face_indices())
-    if (cell->face(f)->at_boundary() &&
-        std::find(reservoir.begin(), reservoir.end(), cell->face(f)->boundary_id()) != reservoir.end())
+  {
+    if (!cell->face(f)->at_boundary())
+      continue;
+    const dealii::types::boundary_id id = cell->face(f)->boundary_id();
+    const bool under_water = std::find(reservoir.begin(), reservoir.end(), id) != reservoir.end();
+    const auto surcharge = surface_pressure.find(id);
+    if (!under_water && surcharge == surface_pressure.end())
+      continue;
+    face_values.reinit(cell, f);
+    for (unsigned int q = 0; q < face_values.n_quadrature_points; ++q)
     {
-      face_values.reinit(cell, f);
-      for (unsigned int q = 0; q < face_values.n_quadrature_points; ++q)
+      // A pressure pushes on the face: the traction is −p n (n the outward normal). Free water's
+      // grows with depth; a surcharge's is uniform.
+      double pressure = surcharge != surface_pressure.end() ? surcharge->second : 0.0;
+      if (under_water)
+        pressure += pore_pressure_.hydrostatic(face_values.quadrature_point(q));
+      pressure *= gravity_factor;
+      for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i)
       {
-        // Free water pushes on the face: the traction is −u_w n (n the outward normal).
-        const double pressure = gravity_factor * pore_pressure_.hydrostatic(face_values.quadrature_point(q));
-        for (unsigned int i = 0; i < fe_.n_dofs_per_cell(); ++i)
-        {
-          const unsigned int component = fe_.system_to_component_index(i).first;
-          cell_rhs(i) -= pressure * face_values.normal_vector(q)[component] * face_values.shape_value(i, q) *
-                         face_values.JxW(q);
-        }
+        const unsigned int component = fe_.system_to_component_index(i).first;
+        cell_rhs(i) -= pressure * face_values.normal_vector(q)[component] * face_values.shape_value(i, q) *
+                       face_values.JxW(q);
       }
     }
+  }
 }
 
 template <int dim>

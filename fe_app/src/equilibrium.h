@@ -137,9 +137,10 @@ private:
   static Vector6 initial_stress(const QuadraturePointData &point);
   void find_monitor();
   void solve_linear(Vector &correction);
-  /// The water pressure of a reservoir on the cell's faces of the scene's reservoir boundaries.
-  void add_reservoir_load(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double gravity_factor,
-                          dealii::FEFaceValues<dim> &face_values, dealii::Vector<double> &cell_rhs) const;
+  /// The pressures on the cell's boundary faces: a reservoir's water on the scene's reservoir
+  /// boundaries, and the scene's surface pressures.
+  void add_surface_loads(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double gravity_factor,
+                         dealii::FEFaceValues<dim> &face_values, dealii::Vector<double> &cell_rhs) const;
   dealii::Tensor<1, dim> body_force_direction() const;
 
   const Scene &scene_;

@@ -128,6 +128,11 @@ void BoundaryParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Periodic x", "", List(Integer(0, 255), 0, 2),
                     "Two boundary ids whose faces match by a translation along x: the displacement "
                     "is periodic there (an infinite slope as a periodic layer).");
+  prm.declare_entry("Surface pressure", "", Map(Integer(0, 255), Double(-1e9, 1e9)),
+                    "A uniform pressure [Pa] on the faces of boundary ids ('id: pressure, ...'), "
+                    "compression positive, normal to each face: a surcharge on the crest, or the "
+                    "axial stress of a test specimen. It is applied with the self weight (ramped "
+                    "with it in the gravity stage) and stays through the later stages.");
   prm.leave_subsection();
 }
 
@@ -140,6 +145,8 @@ void BoundaryParameters::parse(ParameterHandler &prm)
     rollers.push_back(id);
   for (const unsigned int id : convert<std::vector<unsigned int>>(prm, "Periodic x"))
     periodic_x.push_back(id);
+  for (const auto &[id, pressure] : convert<std::map<unsigned int, double>>(prm, "Surface pressure"))
+    surface_pressure[id] = pressure;
   prm.leave_subsection();
 }
 

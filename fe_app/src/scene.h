@@ -88,6 +88,9 @@ struct BoundaryParameters
   std::vector<dealii::types::boundary_id> rollers;  ///< the normal displacement zero
   /// Two boundary ids whose faces are identified by a translation along x (the infinite slope).
   std::vector<dealii::types::boundary_id> periodic_x;
+  /// A uniform pressure on the faces of a boundary id [Pa], compression positive: a surcharge
+  /// (a crest road, a berm) or the cell pressure of a test specimen.
+  std::map<dealii::types::boundary_id, double> surface_pressure;
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);

@@ -8,6 +8,7 @@ add_executable(test_fe_app
   test_chang_hicher_element.cc
   test_fields.cc
   test_erosion.cc
+  test_erosion_element.cc
 )
 target_link_libraries(test_fe_app suffusion_fe suffusion_point_driver GTest::gtest)
 target_compile_definitions(test_fe_app PRIVATE
