@@ -369,16 +369,21 @@ Table solver_table()
 /// rebuilt trials would dominate every row): how far erosion gets (fe) and the crest settlement
 /// there against the contact-plane rule, the erosion step and the mesh. No reference: the rows
 /// are read against each other.
+std::vector<Column> erosion_columns()
+{
+  return {{"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
+          {"crest settlement [mm]", [](const json &summary) {
+             return format("%.4f", -1e3 * summary["erosion"]["monitor_displacement"][1].get<double>());
+           }}};
+}
+
 Table erosion_table(const std::string &out_dir, MPI_Comm communicator)
 {
-  const std::vector<Column> columns = {
-    {"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
-    {"crest settlement [mm]",
-     [](const json &summary) { return format("%.4f", -1e3 * summary["erosion"]["monitor_displacement"][1].get<double>()); }}};
   Table table{"erosion",
               "Dike, suffusion zone at the downstream toe, erosion without strength reduction (Q2, MUMPS): where "
               "the erosion stops against the law's contact-plane rule, the erosion step and the mesh",
-              "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {}, columns};
+              "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {},
+              erosion_columns()};
   std::ifstream card_file(repository + "/material/cards/dike_fill.json");
   const json card = json::parse(card_file);
   std::filesystem::create_directories(out_dir + "/cards");
@@ -405,6 +410,13 @@ Table erosion_table(const std::string &out_dir, MPI_Comm communicator)
                           scene.geometry.mesh_file = repository + "/meshes/dike.msh";
                           scene.solver.maximum_iterations = 30;
                         })});
+  // The third mesh of the spread: the shipped mesh with every cell split in four.
+  table.rows.push_back({"h = 0.5 m (the shipped mesh refined once), 30 Newton its",
+                        scene_with(dike_toe_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike.msh";
+                          scene.geometry.global_refinement = 1;
+                          scene.solver.maximum_iterations = 30;
+                        })});
   MPI_Barrier(communicator);  // every rank reads the cards rank 0 wrote
   return table;
 }
@@ -418,6 +430,18 @@ Table ranks_table(MPI_Comm communicator)
             ", Q2, MUMPS) on this many MPI ranks: error against Bishop–Morgenstern 1.380",
           "MPI ranks", factor_of_safety_error(griffiths_lane_bishop),
           {{std::to_string(ranks), griffiths_lane(ranks_refinement)}}};
+}
+
+/// The same for the erosion of the coarse dike's toe zone (no strength reduction): where it stops
+/// and how long it takes on this many ranks.
+Table erosion_ranks_table(MPI_Comm communicator)
+{
+  const unsigned int ranks = dealii::Utilities::MPI::n_mpi_processes(communicator);
+  return {"erosion_ranks_" + std::to_string(ranks),
+          "Dike (h = 2 m), suffusion zone at the downstream toe, erosion without strength reduction (Q2, MUMPS) "
+          "on this many MPI ranks",
+          "MPI ranks", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); },
+          {{std::to_string(ranks), scene_with(dike_toe_scene)}}, erosion_columns()};
 }
 
 std::vector<Table> tables_named(const std::string &name, const std::string &out_dir, MPI_Comm communicator)
@@ -448,7 +472,10 @@ std::vector<Table> tables_named(const std::string &name, const std::string &out_
   if (wanted("solver"))
     tables.push_back(solver_table());
   if (wanted("ranks"))
+  {
     tables.push_back(ranks_table(communicator));
+    tables.push_back(erosion_ranks_table(communicator));
+  }
   if (wanted("erosion"))
     tables.push_back(erosion_table(out_dir, communicator));
   return tables;

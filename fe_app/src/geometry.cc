@@ -5,6 +5,7 @@
 #include <deal.II/grid/grid_in.h>
 #include <deal.II/grid/grid_tools.h>
 
+#include <cmath>
 #include <fstream>
 
 namespace suffusion::fe
@@ -36,29 +37,68 @@ void create_box(const GeometryParameters &geometry, dealii::Triangulation<dim> &
       }
   }
 }
+
+/// Reads the scene's gmsh file into `triangulation`; a SceneError names the file when it cannot.
+template <int dim>
+void read_gmsh(const Scene &scene, dealii::Triangulation<dim> &triangulation)
+{
+  std::ifstream in(scene.geometry.mesh_file);
+  if (!in)
+    throw SceneError(scene.file + ": Geometry/Mesh file: cannot open '" + scene.geometry.mesh_file + "'");
+  dealii::GridIn<dim> reader;
+  reader.attach_triangulation(triangulation);
+  try
+  {
+    reader.read_msh(in);
+  }
+  catch (const dealii::ExceptionBase &error)
+  {
+    throw SceneError(scene.file + ": Geometry/Mesh file: '" + scene.geometry.mesh_file +
+                     "' is not a readable MSH 2.2 mesh of dimension " + std::to_string(dim) + " (" +
+                     error.get_exc_name() + ")");
+  }
+}
+
+/// The scene's plane gmsh section extruded along z (Geometry/Extrusion length), its end faces
+/// given boundary ids 5 (z = 0) and 6 (z = length).
+void extrude_section(const Scene &scene, dealii::Triangulation<3> &triangulation)
+{
+  dealii::Triangulation<2> section;
+  read_gmsh(scene, section);
+  for (const auto &face : section.active_face_iterators())
+    if (face->at_boundary() && (face->boundary_id() == 5 || face->boundary_id() == 6))
+      throw SceneError(scene.file + ": Geometry/Extrusion length: the section '" + scene.geometry.mesh_file +
+                       "' uses boundary id " + std::to_string(face->boundary_id()) +
+                       ", which the extrusion gives to its end faces");
+  const double length = scene.geometry.extrusion_length;
+  // deal.II counts the planes of vertices: one more than the layers of cells.
+  dealii::GridGenerator::extrude_triangulation(section, scene.geometry.extrusion_layers + 1, length, triangulation);
+  for (const auto &face : triangulation.active_face_iterators())
+    if (face->at_boundary())
+    {
+      const double z = face->center()[2];
+      if (std::abs(z) < 1e-9 * length)
+        face->set_boundary_id(5);
+      else if (std::abs(z - length) < 1e-9 * length)
+        face->set_boundary_id(6);
+    }
+}
 }  // namespace
 
 template <int dim>
 void create_mesh(const Scene &scene, dealii::parallel::distributed::Triangulation<dim> &triangulation)
 {
-  if (scene.geometry.source == "gmsh")
+  if (scene.geometry.source == "gmsh" && scene.geometry.extrusion_length > 0)
   {
-    std::ifstream in(scene.geometry.mesh_file);
-    if (!in)
-      throw SceneError(scene.file + ": Geometry/Mesh file: cannot open '" + scene.geometry.mesh_file + "'");
-    dealii::GridIn<dim> reader;
-    reader.attach_triangulation(triangulation);
-    try
+    if constexpr (dim == 3)
     {
-      reader.read_msh(in);
-    }
-    catch (const dealii::ExceptionBase &error)
-    {
-      throw SceneError(scene.file + ": Geometry/Mesh file: '" + scene.geometry.mesh_file +
-                       "' is not a readable MSH 2.2 mesh of dimension " + std::to_string(dim) +
-                       " (" + error.get_exc_name() + ")");
+      dealii::Triangulation<3> extruded;
+      extrude_section(scene, extruded);
+      triangulation.copy_triangulation(extruded);
     }
   }
+  else if (scene.geometry.source == "gmsh")
+    read_gmsh(scene, triangulation);
   else
     create_box(scene.geometry, triangulation);
 

@@ -3,7 +3,9 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -162,16 +164,37 @@ bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::Trilinos
                                                 equilibrium.locally_relevant_dofs(),
                                                 communicator);
   ghosted = motion;
-  // The cell's vertices counter-clockwise (deal.II numbers them lexicographically); in 3D the
-  // picture is the section z = 0 seen from the front: its faces at the back are left out.
+  // The cell's vertices counter-clockwise (deal.II numbers them lexicographically). In 3D the
+  // picture is the section z = z_m through the monitor (where a pocket's mechanism is): the faces
+  // of the cells that start at z_m (their vertices 0-3), or at the far end of the mesh those of
+  // the cells that end there (4-7), in-plane motion only.
+  const double section_z = dim == 3 ? equilibrium.monitor_vertex()[dim - 1] : 0.0;
+  double far_end = 0;
+  if (dim == 3)
+  {
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      if (cell->is_locally_owned())
+        far_end = std::max(far_end, cell->vertex(7)[dim - 1]);
+    far_end = dealii::Utilities::MPI::max(far_end, communicator);
+  }
   std::ostringstream rows;
   rows << std::setprecision(9);
   for (const auto &cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
     {
-      if (dim == 3 && cell->center()[2] > cell->diameter())
-        continue;
-      for (const unsigned int v : {0u, 1u, 3u, 2u})
+      std::array<unsigned int, 4> face{0u, 1u, 3u, 2u};
+      if (dim == 3)
+      {
+        const double tolerance = 1e-6 * cell->diameter();
+        const bool starts_at_section = std::abs(cell->vertex(0)[dim - 1] - section_z) < tolerance;
+        const bool ends_at_far_section = std::abs(section_z - far_end) < tolerance &&
+                                         std::abs(cell->vertex(7)[dim - 1] - section_z) < tolerance;
+        if (!starts_at_section && !ends_at_far_section)
+          continue;
+        if (!starts_at_section)
+          face = {4u, 5u, 7u, 6u};
+      }
+      for (const unsigned int v : face)
       {
         rows << cell->active_cell_index() << ',' << cell->vertex(v)[0] << ',' << cell->vertex(v)[1];
         for (unsigned int d = 0; d < 2; ++d)

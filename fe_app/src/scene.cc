@@ -71,6 +71,13 @@ void GeometryParameters::declare(ParameterHandler &prm)
                     "Box: cells along x, y (, z).");
   prm.declare_entry("Global refinement", "0", Integer(0, 8),
                     "Times every cell is split before the run (mesh convergence studies).");
+  prm.declare_entry("Extrusion length", "0", Double(0, 1e6),
+                    "3D from a plane mesh: the gmsh mesh is a 2D cross-section in x, y, extruded "
+                    "along z from 0 to this length [m] (0: the mesh is read as it is). Its faces "
+                    "keep their boundary ids along z; the end faces z = 0 and z = length get "
+                    "boundary ids 5 and 6 (as the box's front and back).");
+  prm.declare_entry("Extrusion layers", "4", Integer(1, 10000),
+                    "Extrusion: layers of cells along z.");
   prm.declare_entry("Monitor point", "0, 0", List(Double(), 2, 3),
                     "The point whose displacement is reported and watched for runaway (the "
                     "crest): the nearest mesh vertex is used.");
@@ -85,6 +92,8 @@ void GeometryParameters::parse(ParameterHandler &prm)
   box_size = convert<std::vector<double>>(prm, "Box size");
   box_cells = convert<std::vector<unsigned int>>(prm, "Box cells");
   global_refinement = prm.get_integer("Global refinement");
+  extrusion_length = prm.get_double("Extrusion length");
+  extrusion_layers = prm.get_integer("Extrusion layers");
   monitor_point = convert<std::vector<double>>(prm, "Monitor point");
   prm.leave_subsection();
 }
@@ -438,6 +447,8 @@ Scene Scene::read(const std::string &path)
   const auto fail = [&](const std::string &entry, const std::string &reason) {
     throw SceneError(path + ": " + entry + ": " + reason);
   };
+  if (scene.geometry.extrusion_length > 0 && (scene.geometry.source != "gmsh" || scene.dimension != 3))
+    fail("Geometry/Extrusion length", "extrudes a plane gmsh mesh into 3D: needs Source = gmsh and Dimension = 3");
   if (scene.geometry.source == "gmsh")
     scene.geometry.mesh_file =
       resolve_scene_path(scene.geometry.mesh_file, scene.directory, path, "Geometry/Mesh file");

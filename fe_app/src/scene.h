@@ -29,6 +29,10 @@ struct GeometryParameters
   std::vector<double> box_size;  ///< box: extent in x, y (, z) [m]
   std::vector<unsigned int> box_cells;  ///< box: cells per direction
   unsigned int global_refinement = 0;
+  /// A plane (2D) gmsh section extruded along z over [0, length] in `layers` layers of cells, in
+  /// 3D: a dike section of finite length from its cross-section. Length 0: no extrusion.
+  double extrusion_length = 0;
+  unsigned int extrusion_layers = 1;
   std::vector<double> monitor_point;  ///< where runaway displacement is watched
 
   static void declare(ParameterHandler &prm);

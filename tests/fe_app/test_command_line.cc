@@ -103,6 +103,7 @@ TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
      "Eroded fraction"},
     {"zone_fe_out_of_range", "", "subsection Erosion\n set Enabled = true\n set Zone polygon = 0, 0; 1, 0; 1, 1\n"
      " set Zone history = 0, 0; 1, 1.5\nend", "Zone history"},
+    {"extrusion_in_2d", "", "subsection Geometry\n set Extrusion length = 10\nend", "Extrusion length"},
   };
   for (const Case &c : cases)
   {

@@ -1,6 +1,7 @@
 // The prescribed fields at the quadrature points: u_w from a phreatic surface with suction above
 // it, dry and saturated unit weights, fe from an expression; the effective stress they give in an
-// elastic column; and the zone helpers.
+// elastic column; the zone helpers; and a 3D dike section extruded from its plane mesh, with a
+// pocket that does not span it.
 
 #include "problem.h"
 #include "stages.h"
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 using namespace suffusion::fe;
 
@@ -87,4 +89,48 @@ TEST(Fields, ZonePolygonAndPairs)
   EXPECT_EQ(pairs[2].second, 0.2);
   EXPECT_THROW(parse_pairs("0, 0; 1", "scene.prm", "Erosion/Zone history"), SceneError);
   EXPECT_THROW(parse_pairs("0, 0; 1, x", "scene.prm", "Erosion/Zone history"), SceneError);
+}
+
+TEST(Fields, ExtrudedDikeSectionKeepsItsIdsAndItsPocketDoesNotSpanIt)
+{
+  // dike_3d.prm: the plane dike mesh (159 cells) extruded 16 m along z in 8 layers.
+  const Scene scene = Scene::read(SUFFUSION_SOURCE_DIR "/fe_app/scenes/dike_3d.prm");
+  dealii::parallel::distributed::Triangulation<3> triangulation(MPI_COMM_WORLD);
+  create_mesh(scene, triangulation);
+  EXPECT_EQ(triangulation.n_global_active_cells(), 159u * 8u);
+  EXPECT_EQ(material_ids(triangulation), (std::set<dealii::types::material_id>{1, 2}));
+  std::set<dealii::types::boundary_id> side_ids;
+  unsigned int front = 0, back = 0;
+  for (const auto &cell : triangulation.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &face : cell->face_iterators())
+        if (face->at_boundary())
+        {
+          const double z = face->center()[2];
+          if (face->boundary_id() == 5)
+          {
+            EXPECT_NEAR(z, 0, 1e-12);
+            ++front;
+          }
+          else if (face->boundary_id() == 6)
+          {
+            EXPECT_NEAR(z, 16, 1e-12);
+            ++back;
+          }
+          else
+          {
+            EXPECT_GT(z, 0);
+            EXPECT_LT(z, 16);
+            side_ids.insert(face->boundary_id());
+          }
+        }
+  EXPECT_EQ(front, 159u);
+  EXPECT_EQ(back, 159u);
+  EXPECT_EQ(side_ids, (std::set<dealii::types::boundary_id>{1, 2, 3, 4}));
+
+  // The pocket: the toe zone's fe inside z = 5..11, none beside it.
+  const ErodedFractionField<3> field(scene);
+  EXPECT_NEAR(field.value(dealii::Point<3>(50, 1, 8), 1, 1.0), 0.15, 1e-12);
+  EXPECT_EQ(field.value(dealii::Point<3>(50, 1, 3), 1, 1.0), 0.0);
+  EXPECT_EQ(field.value(dealii::Point<3>(50, 1, 13), 1, 1.0), 0.0);
 }
