@@ -44,9 +44,8 @@ inline PlaneForce plane_force(const Vector6 &cs, double m0, double m1, double m2
   return {fn, tx, ty, tz, std::sqrt(tx * tx + ty * ty + tz * tz)};
 }
 
-/// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes). P's
-/// products are spelled out: P has two non-zeros per column, and a dense 3×6 product spent most
-/// of an update multiplying zeros.
+/// sym(m ⊗ x) with engineering shears, P(m)ᵀ x, for every plane at once (rows are planes), with
+/// P's two non-zeros per column spelled out.
 template <int Planes>
 Eigen::Array<double, Planes, 6> symmetric_products(const Eigen::Array<double, Planes, 3> &m,
                                                    const Eigen::Array<double, Planes, 3> &x)
@@ -59,6 +58,52 @@ Eigen::Array<double, Planes, 6> symmetric_products(const Eigen::Array<double, Pl
   v.col(4) = m.col(0) * x.col(2) + m.col(2) * x.col(0);
   v.col(5) = m.col(1) * x.col(2) + m.col(2) * x.col(1);
   return v;
+}
+
+/// Σ_k x(k, a) y(k, b) over the first `lanes` planes (rows; an even number): the sums over the
+/// planes of products of per-plane columns. Two planes make one SSE2 packet, and a block of up to
+/// 2×3 entries keeps its partial sums in registers and shares its loads. Eigen's lazy product is
+/// fast only with the number of planes fixed at compile time: over the rule's run-time count each
+/// entry became a reduction of its own and cost twice as much (and the fixed-size product over
+/// all 38 planes took 1.4× this block's time, measured).
+template <int Planes, int Left, int Right>
+Eigen::Matrix<double, Left, Right> plane_sums(const Eigen::Array<double, Planes, Left> &x,
+                                              const Eigen::Array<double, Planes, Right> &y, int lanes)
+{
+  // Every column of a fixed-size array with an even number of rows starts on a packet boundary.
+  static_assert(Planes % 2 == 0, "plane columns must be whole packets");
+  using Packet = Eigen::Map<const Eigen::Array2d, Eigen::Aligned16>;
+  constexpr int left_block = Left % 2 == 0 ? 2 : Left;
+  constexpr int right_block = Right % 3 == 0 ? 3 : Right;
+  Eigen::Matrix<double, Left, Right> sums;
+  for (int a0 = 0; a0 < Left; a0 += left_block)
+    for (int b0 = 0; b0 < Right; b0 += right_block)
+    {
+      Eigen::Array2d partial[left_block][right_block];
+      for (int a = 0; a < left_block; ++a)
+        for (int b = 0; b < right_block; ++b)
+          partial[a][b].setZero();
+      for (int k = 0; k < lanes; k += 2)
+        for (int a = 0; a < left_block; ++a)
+        {
+          const Eigen::Array2d x_pair = Packet(&x(k, a0 + a));
+          for (int b = 0; b < right_block; ++b)
+            partial[a][b] += x_pair * Packet(&y(k, b0 + b));
+        }
+      for (int a = 0; a < left_block; ++a)
+        for (int b = 0; b < right_block; ++b)
+          sums(a0 + a, b0 + b) = partial[a][b].sum();
+    }
+  return sums;
+}
+
+/// Σ_k P(m_k)ᵀ x_k = Σ_k sym(m_k ⊗ x_k) (engineering shears) over the first `lanes` planes, from
+/// the nine sums Σ_k m_p x_i.
+template <int Planes>
+Vector6 spread_sum(const Eigen::Array<double, Planes, 3> &m, const Eigen::Array<double, Planes, 3> &x, int lanes)
+{
+  const Matrix3 g = plane_sums(m, x, lanes);
+  return (Vector6() << g(0, 0), g(1, 1), g(2, 2), g(0, 1) + g(1, 0), g(0, 2) + g(2, 0), g(1, 2) + g(2, 1)).finished();
 }
 
 /// Entry (a, b) of Σ_k P(m_k)ᵀ M_k P(m_k) is a sum of one to four of the moments
@@ -179,6 +224,7 @@ ChangHicherLaw::ChangHicherLaw(const ChangHicherParameters &parameters) : parame
   tan_phi_0_ = std::tan(parameters.phi_0_deg * degree);
 
   plane_count_ = static_cast<int>(rule.normals.size());
+  lane_count_ = (plane_count_ + 1) / 2 * 2;
   elastic_compliance_unit_.setZero();
   columns_.normal.setZero();
   columns_.dual.setZero();
@@ -207,7 +253,8 @@ ChangHicherLaw::LocalForces ChangHicherLaw::local_forces(double scale, const Vec
   // the law's arrays and would not vectorise the loop.
   LocalForces forces;
   const Vector6 scaled_stress = scale * stress;
-  for (int k = 0; k < padded_planes; ++k)
+  const int lanes = lane_count_;
+  for (int k = 0; k < lanes; ++k)
   {
     const PlaneForce f = plane_force(scaled_stress, m(k, 0), m(k, 1), m(k, 2), n(k, 0), n(k, 1), n(k, 2));
     forces.normal[k] = f.normal, forces.shear[k] = f.shear;
@@ -216,16 +263,20 @@ ChangHicherLaw::LocalForces ChangHicherLaw::local_forces(double scale, const Vec
   return LocalForces(forces);
 }
 
-void ChangHicherLaw::hertz_mindlin_normal(const PlaneArray &f, NormalCompliance &out) const
+void ChangHicherLaw::hertz_mindlin_normal(const PlaneArray &normal_force, int lanes, NormalCompliance &out) const
 {
-  const PlaneArray floored = f.max(floor_force_);
+  const auto f = normal_force.head(lanes);
+  PlaneArray floored_force;
+  auto floored = floored_force.head(lanes), compliance = out.compliance.head(lanes);
+  floored = f.max(floor_force_);
   // 1/k_n = (G_g l² / f_n)^n / k_n0, through exp and log: Eigen vectorises those, not pow.
-  out.compliance = (hertz_exponent_ * (hertz_reference_force_ / floored).log()).exp() / normal_stiffness_;
+  compliance = (hertz_exponent_ * (hertz_reference_force_ / floored).log()).exp() / normal_stiffness_;
   // ∫ df/k_n: linear up to the floor force, then (f/k_n(f) − f_floor/k_n(f_floor))/(1 − n) more.
   const double floor_displacement = floor_force_ * floor_compliance_;
-  out.displacement = floor_displacement + (floored * out.compliance - floor_displacement) / (1 - hertz_exponent_) +
-                     (f - floored) * floor_compliance_;
-  out.slope = (f > floor_force_).cast<double>() * (-hertz_exponent_) * out.compliance / floored;
+  out.displacement.head(lanes) = floor_displacement +
+                                 (floored * compliance - floor_displacement) / (1 - hertz_exponent_) +
+                                 (f - floored) * floor_compliance_;
+  out.slope.head(lanes) = (f > floor_force_).cast<double>() * (-hertz_exponent_) * compliance / floored;
 }
 
 double ChangHicherLaw::isotropic_mean_stress(double mean_stress_start, double scale_start,
@@ -240,8 +291,8 @@ double ChangHicherLaw::isotropic_mean_stress(double mean_stress_start, double sc
     displacement_end = force_start / normal_stiffness_ + l * volume_strain / 3;
     return displacement_end * normal_stiffness_ / (3 * scale_end);
   }
-  NormalCompliance start;
-  hertz_mindlin_normal(PlaneArray::Constant(force_start), start);
+  NormalCompliance start;  // one plane suffices: all carry the same force
+  hertz_mindlin_normal(PlaneArray::Constant(force_start), 1, start);
   displacement_end = start.displacement[0] + l * volume_strain / 3;
   // Invert ∫ df/k_n = f_floor/k_floor + (F^n f^(1−n)/k_n0 − f_floor/k_floor)/(1 − n) above the floor.
   const double floor_displacement = floor_force_ * floor_compliance_;
@@ -320,19 +371,22 @@ Matrix6 ChangHicherLaw::elastic_tangent(const Vector6 &stress, double e) const
   if (!hertz_mindlin_)
     return (c / l * elastic_compliance_unit_).inverse();
   // Σ (w c/l) Pᵀ [s_t I + (s_n − s_t) n ⊗ n] P at the stress's normal forces.
+  const int lanes = lane_count_;
   const LocalForces forces = local_forces(c, stress);
   NormalCompliance normal;
-  hertz_mindlin_normal(forces.normal, normal);
-  const PlaneArray scale = columns_.weight * (c / l);
-  const PlaneArray shear_compliance = normal.compliance / parameters_.kt_over_kn;
+  hertz_mindlin_normal(forces.normal, lanes, normal);
+  const PlaneVectors &n = columns_.normal;
   Eigen::Array<double, padded_planes, 9> local_compliance;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      local_compliance.col(3 * i + j) =
-        scale * ((normal.compliance - shear_compliance) * columns_.normal.col(i) * columns_.normal.col(j) +
-                 (i == j ? shear_compliance : PlaneArray::Zero()));
+  for (int k = 0; k < lanes; ++k)
+  {
+    const double scale = columns_.weight[k] * (c / l), shear_compliance = normal.compliance[k] / parameters_.kt_over_kn;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        local_compliance(k, 3 * i + j) =
+          scale * ((normal.compliance[k] - shear_compliance) * n(k, i) * n(k, j) + (i == j ? shear_compliance : 0.0));
+  }
   Matrix6 compliance = Matrix6::Zero();
-  add_spread_moments(compliance, columns_.dual_products.matrix().transpose().lazyProduct(local_compliance.matrix()));
+  add_spread_moments(compliance, plane_sums(columns_.dual_products, local_compliance, lanes));
   return compliance.inverse();
 }
 
@@ -359,13 +413,14 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
   // With linear contacts the residual compares whole elastic strains, ε^e(σ) − ε^e(σ_n); with
   // Hertz–Mindlin ones (whose shear response is hypoelastic) it sums the step's increments.
   step.target = strain_increment;
+  const int lanes = lane_count_;
   if (hertz_mindlin_)
   {
     NormalCompliance normal;
-    hertz_mindlin_normal(forces.normal, normal);
-    step.shear_force_start = forces.shear_force;
-    step.normal_displacement_start = normal.displacement;
-    step.shear_compliance_start = normal.compliance / parameters_.kt_over_kn;
+    hertz_mindlin_normal(forces.normal, lanes, normal);
+    step.shear_force_start.topRows(lanes) = forces.shear_force.topRows(lanes);
+    step.normal_displacement_start.head(lanes) = normal.displacement.head(lanes);
+    step.shear_compliance_start.head(lanes) = normal.compliance.head(lanes) / parameters_.kt_over_kn;
   }
   else
     step.target += (step.scale_start / l) * (elastic_compliance_unit_ * start.stress);
@@ -376,7 +431,7 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
   const double loaded_force = 1e-12 * step.scale_start * parameters_.p_floor;
   PlaneArray direction_weight, ratio_weight;
   PlaneVectors flow_start;
-  for (int k = 0; k < padded_planes; ++k)
+  for (int k = 0; k < lanes; ++k)
   {
     const double fn = forces.normal[k], shear = forces.shear[k];
     const bool sheared = (shear * shear > 1e-24 * (fn * fn + shear * shear)) & (fn > 0);
@@ -391,10 +446,10 @@ void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &
     flow_start(k, 1) = start_direction_share * forces.shear_force(k, 1) + normal_share * n(k, 1);
     flow_start(k, 2) = start_direction_share * forces.shear_force(k, 2) + normal_share * n(k, 2);
   }
-  step.direction_weight = direction_weight;
-  step.ratio_weight = ratio_weight;
-  step.flow_start = flow_start;
-  step.sliding_start.setZero();
+  step.direction_weight.head(lanes) = direction_weight.head(lanes);
+  step.ratio_weight.head(lanes) = ratio_weight.head(lanes);
+  step.flow_start.topRows(lanes) = flow_start.topRows(lanes);
+  step.sliding_start.head(lanes).setZero();  // the padding plane stays zero
   for (int k = 0; k < n_planes(); ++k)
     step.sliding_start[k] = start.sliding[k];
 }
@@ -425,7 +480,8 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   PlaneVectors direction, plastic_increment;
   const double friction_over_stiffness = a * inverse_plastic_stiffness_;
   const Vector6 scaled_stress = c * stress;
-  for (int k = 0; k < padded_planes; ++k)
+  const int lanes = lane_count_;
+  for (int k = 0; k < lanes; ++k)
   {
     const double m0 = m(k, 0), m1 = m(k, 1), m2 = m(k, 2), n0 = n(k, 0), n1 = n(k, 1), n2 = n(k, 2);
     const PlaneForce f = plane_force(scaled_stress, m0, m1, m2, n0, n1, n2);
@@ -467,15 +523,14 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
     spread_flow(k, 3) = m0 * gy + m1 * gx, spread_flow(k, 4) = m0 * gz + m2 * gx, spread_flow(k, 5) = m1 * gz + m2 * gy;
     sliding_weights[k] = columns_.weight[k] / l * plane_d_sliding;
   }
-  if (!(checked_ratio.maxCoeff() < a))
+  if (!(checked_ratio.head(lanes).maxCoeff() < a))
     return false;  // a plane in tension or beyond its asymptote: it slides freely, no equilibrium
-  out.sliding = sliding;
-  out.ratio = ratio;
-  out.direction = direction;
-  out.plastic_increment = plastic_increment;
+  out.sliding.head(lanes) = sliding.head(lanes);
+  out.ratio.head(lanes) = ratio.head(lanes);
+  out.direction.topRows(lanes) = direction.topRows(lanes);
+  out.plastic_increment.topRows(lanes) = plastic_increment.topRows(lanes);
   const PlaneArray &fn = forces.normal, &shear = forces.shear, &r = ratio;
 
-  const PlaneArray weight_over_length = columns_.weight / l;
   // Elastic part: the strain (linear contacts: one precomputed matrix for all planes) or, with
   // Hertz–Mindlin contacts, its increment Σ (w/l) sym(m ⊗ u), u = s̄ Δf_t + Δ(∫ df_n/k_n) n, where
   // s̄ is the mean of the start and end shear compliances (trapezoidal, like the flow).
@@ -484,19 +539,25 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   PlaneArray shear_compliance;
   if (hertz_mindlin_)
   {
-    hertz_mindlin_normal(fn, normal_compliance);
-    shear_compliance = 0.5 * (step.shear_compliance_start + normal_compliance.compliance / parameters_.kt_over_kn);
-    const PlaneArray normal_change = normal_compliance.displacement - step.normal_displacement_start;
-    PlaneVectors elastic_increment;
-    for (int i = 0; i < 3; ++i)
-      elastic_increment.col(i) =
-        shear_compliance * (forces.shear_force.col(i) - step.shear_force_start.col(i)) + normal_change * n.col(i);
-    elastic_strain = symmetric_products(m, elastic_increment).matrix().transpose() * weight_over_length.matrix();
+    hertz_mindlin_normal(fn, lanes, normal_compliance);
+    PlaneVectors weighted_increment;  // (w/l) u
+    for (int k = 0; k < lanes; ++k)
+    {
+      shear_compliance[k] =
+        0.5 * (step.shear_compliance_start[k] + normal_compliance.compliance[k] / parameters_.kt_over_kn);
+      const double normal_change = normal_compliance.displacement[k] - step.normal_displacement_start[k];
+      const double weight_over_length = columns_.weight[k] / l;
+      for (int i = 0; i < 3; ++i)
+        weighted_increment(k, i) =
+          weight_over_length *
+          (shear_compliance[k] * (forces.shear_force(k, i) - step.shear_force_start(k, i)) + normal_change * n(k, i));
+    }
+    elastic_strain = spread_sum(m, weighted_increment, lanes);
   }
   else
     elastic_strain = (c / l) * (elastic_compliance_unit_ * stress);
   // The plastic strain Σ (w/l) dΔ sym(m ⊗ g).
-  out.residual = elastic_strain + spread_flow.matrix().transpose() * sliding_weights.matrix() - step.target;
+  out.residual = elastic_strain + plane_sums(spread_flow, sliding_weights, lanes) - step.target;
   // A line-search trial whose residual does not decrease is rejected by the caller: its
   // Jacobian, the costly part, is never used.
   if (!want_jacobian || !(out.residual.norm() < residual_bound))
@@ -510,7 +571,7 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
   // and ∂Δ/∂e (for the tangent).
   Eigen::Array<double, padded_planes, 2> flow_weights;
   const double log_derivative = force_scale_log_derivative(step.void_ratio);
-  for (int k = 0; k < padded_planes; ++k)
+  for (int k = 0; k < lanes; ++k)
   {
     // On the first iteration a plane that sits on its hardening curve is taken as loading, so
     // that the first Newton step is a tangent predictor instead of an elastic overshoot.
@@ -538,44 +599,45 @@ bool ChangHicherLaw::evaluate(const Vector6 &stress, const StepContext &step, bo
         local_compliance(k, 3 * i + j) = scaled_flow * d_sliding_d_force[j] - scaled_direction * t_k[j] -
                                          n_k[i] * (beta * n_k[j] + gamma * ratio_gradient[j]) + (i == j ? beta : 0.0);
     }
-    flow_weights(k, 0) = active * weight_over_length[k] * d_sliding_d_friction;
-    flow_weights(k, 1) = active * weight_over_length[k] * (log_derivative * required[k] + d_sliding_d_friction * da_de);
+    const double weight_over_length = columns_.weight[k] / l;
+    flow_weights(k, 0) = active * weight_over_length * d_sliding_d_friction;
+    flow_weights(k, 1) = active * weight_over_length * (log_derivative * required[k] + d_sliding_d_friction * da_de);
   }
   Vector6 elastic_void_ratio_derivative;  // ∂(elastic part)/∂e at fixed σ, over d ln c/de
   if (hertz_mindlin_)
   {
     // (w c/l) ∂u/∂f = (w c/l)[s̄ I + (1/k_n − s̄) n ⊗ n + ½ d(1/k_t)/df_n Δf_t ⊗ n].
-    const PlaneArray scale = columns_.weight * (c / l);
-    const PlaneArray half_shear_slope = 0.5 * normal_compliance.slope / parameters_.kt_over_kn;
-    PlaneVectors elastic_partner, force_response;  // rows of the n-column term; (∂u/∂f) f
-    for (int i = 0; i < 3; ++i)
+    PlaneVectors force_response;  // (w/l)(∂u/∂f) f
+    for (int k = 0; k < lanes; ++k)
     {
-      const PlaneArray shear_change = forces.shear_force.col(i) - step.shear_force_start.col(i);
-      elastic_partner.col(i) =
-        scale * ((normal_compliance.compliance - shear_compliance) * n.col(i) + half_shear_slope * shear_change);
-      force_response.col(i) = shear_compliance * forces.shear_force.col(i) +
-                              (normal_compliance.compliance * n.col(i) + half_shear_slope * shear_change) * fn;
-    }
-    for (int i = 0; i < 3; ++i)
-    {
-      for (int j = 0; j < 3; ++j)
-        local_compliance.col(3 * i + j) += elastic_partner.col(i) * n.col(j);
-      local_compliance.col(4 * i) += scale * shear_compliance;
+      const double scale = columns_.weight[k] * (c / l);
+      const double half_shear_slope = 0.5 * normal_compliance.slope[k] / parameters_.kt_over_kn;
+      const double weight_over_length = columns_.weight[k] / l;
+      for (int i = 0; i < 3; ++i)
+      {
+        const double shear_change = forces.shear_force(k, i) - step.shear_force_start(k, i);
+        // Row i of the n-column term.
+        const double elastic_partner =
+          scale * ((normal_compliance.compliance[k] - shear_compliance[k]) * n(k, i) + half_shear_slope * shear_change);
+        force_response(k, i) =
+          weight_over_length * (shear_compliance[k] * forces.shear_force(k, i) +
+                                (normal_compliance.compliance[k] * n(k, i) + half_shear_slope * shear_change) * fn[k]);
+        for (int j = 0; j < 3; ++j)
+          local_compliance(k, 3 * i + j) += elastic_partner * n(k, j);
+        local_compliance(k, 4 * i) += scale * shear_compliance[k];
+      }
     }
     out.jacobian.setZero();
-    elastic_void_ratio_derivative =
-      symmetric_products(m, force_response).matrix().transpose() * weight_over_length.matrix();
+    elastic_void_ratio_derivative = spread_sum(m, force_response, lanes);
   }
   else
   {
     out.jacobian = (c / l) * elastic_compliance_unit_;
     elastic_void_ratio_derivative = elastic_strain;  // linear in c
   }
-  add_spread_moments(out.jacobian,
-                     columns_.dual_products.matrix().transpose().lazyProduct(local_compliance.matrix()));
+  add_spread_moments(out.jacobian, plane_sums(columns_.dual_products, local_compliance, lanes));
 
-  const Eigen::Matrix<double, 6, 2> flow_sums =
-    spread_flow.matrix().transpose().lazyProduct(flow_weights.matrix());
+  const Eigen::Matrix<double, 6, 2> flow_sums = plane_sums(spread_flow, flow_weights, lanes);
   out.residual_void_ratio = log_derivative * elastic_void_ratio_derivative + flow_sums.col(1);
   out.jacobian += flow_sums.col(0) * ((da_dp / 3.0) * voigt_identity).transpose();
   return true;
@@ -595,7 +657,8 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
   PlaneVectors weighted_error;  // (4/3)(w/l)(A1 − A2) per plane, zero where the plane did not slide
   const Vector6 scaled_middle = c_middle * middle;
-  for (int k = 0; k < padded_planes; ++k)
+  const int lanes = lane_count_;
+  for (int k = 0; k < lanes; ++k)
   {
     // The flow direction g = t + (tanΦ_0 − r) n at the end (from the evaluation) and the middle.
     const double n_k[3] = {n(k, 0), n(k, 1), n(k, 2)};
@@ -626,7 +689,7 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
         weight * (increment - (0.5 * (flow_start + flow_middle) * first + 0.5 * (flow_middle + flow_end) * second));
     }
   }
-  return symmetric_products(m, weighted_error).colwise().sum().matrix().transpose();
+  return spread_sum(m, weighted_error, lanes);
 }
 
 bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolerances &tolerance, bool want_tangent,

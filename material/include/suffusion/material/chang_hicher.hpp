@@ -105,8 +105,9 @@ public:
   Matrix6 elastic_tangent(const Vector6 &stress, double void_ratio) const;
 
 private:
-  /// The planes padded to a whole number of SSE2 packets (2 doubles; padding planes have zero
-  /// normal, dual and weight, so they carry no force and never slide).
+  /// Storage for the planes of the largest rule padded to a whole number of SSE2 packets (2
+  /// doubles; padding planes have zero normal, dual and weight, so they carry no force and never
+  /// slide). The per-plane loops and sums run over the rule's own `lane_count_` rows only.
   static constexpr int padded_planes = (max_planes + 1) / 2 * 2;
   using PlaneArray = Eigen::Array<double, padded_planes, 1>;
   using PlaneVectors = Eigen::Array<double, padded_planes, 3>;  ///< column i: component i per plane
@@ -131,7 +132,8 @@ private:
   {
     PlaneArray compliance, displacement, slope;
   };
-  void hertz_mindlin_normal(const PlaneArray &normal_force, NormalCompliance &normal) const;
+  /// Only the first `lanes` planes are computed.
+  void hertz_mindlin_normal(const PlaneArray &normal_force, int lanes, NormalCompliance &normal) const;
   /// The mean stress at the end of an isotropic elastic volume strain from a mean stress at the
   /// start (the force scales c at both ends); zero or below when the contacts open.
   double isotropic_mean_stress(double mean_stress_start, double scale_start, double volume_strain,
@@ -175,6 +177,10 @@ private:
 
   ChangHicherParameters parameters_;
   int plane_count_ = 0;
+  /// The rule's planes rounded up to a whole SSE2 packet (22, 34, 38): the rows that every
+  /// per-plane loop and sum runs over, so that a rule of fewer planes costs less. The rows from
+  /// plane_count_ on are padding of zero weight; those from lane_count_ on are never computed.
+  int lane_count_ = 0;
   PlaneColumns columns_;  ///< the planes by column (padded)
   double normal_stiffness_, tangential_stiffness_, plastic_stiffness_, inverse_plastic_stiffness_;
   double tan_phi_mu_, tan_phi_0_;
