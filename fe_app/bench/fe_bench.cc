@@ -1,8 +1,10 @@
 // suffusion-fe-bench --table NAME [--out-dir DIR] [--repeat N]: speed against error of the FE
 // application. Runs the validation scenes with overridden settings (mesh, element degree, load
-// increments, bisection tolerance, Newton ceiling, linear solver) and the coarse dike's erosion
-// (contact-plane rule, erosion step, mesh), and prints one markdown table per study on rank 0: per row the setting, cells, dofs, FoS, its error against the reference named in
-// the title, the bracket, Newton iterations, the wall time and its split. Results and commands:
+// increments, bisection tolerance, Newton ceiling, linear solver), the coarse dike's erosion
+// (contact-plane rule, erosion step, three meshes; 1 against 2 ranks) and the default scene with
+// its factors of safety (mesh, erosion step), and prints one markdown table per study on rank 0:
+// per row the setting, cells, dofs, FoS, its error against the reference named in the title, the
+// bracket, the study's own columns, Newton iterations, the wall time and its split. Results and commands:
 // fe_app/README.md ("Validation and benchmarks") and fe_app/bench/latest.md.
 
 #include "scene.h"
@@ -421,6 +423,42 @@ Table erosion_table(const std::string &out_dir, MPI_Comm communicator)
   return table;
 }
 
+/// The default scene itself (strength reduction before erosion, at t = 0.05 and just before the
+/// erosion stops): its factors of safety and where it fails against the mesh and the erosion step.
+/// Each row is a full run of the scene (minutes): run it on its own.
+Table erosion_factor_of_safety_table()
+{
+  const auto fos_labelled = [](const std::string &label) {
+    return [label](const json &summary) {
+      for (const json &state : summary["fos_at"])
+        if (state["label"] == label)
+          return format("%.4f", state["fos"].get<double>());
+      return std::string("—");
+    };
+  };
+  const std::vector<Column> columns = {
+    {"FoS at t = 0.05", fos_labelled("t = 0.0500")},
+    {"FoS before the stop", fos_labelled("just before failure")},
+    {"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
+    {"verdict", [](const json &summary) { return std::string(summary["failed"].get<bool>() ? "failure" : "no failure"); }}};
+  const std::string default_scene = repository + "/fe_app/scenes/default.prm";
+  Table table{"erosion_fos",
+              "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and "
+              "the erosion failure against the mesh and the erosion step (FoS column: before erosion)",
+              "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {}, columns};
+  table.rows.push_back({"h = 2 m", scene_with(default_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
+                        })});
+  table.rows.push_back({"h = 2 m, erosion steps halved (first 0.025, largest 0.05)",
+                        scene_with(default_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
+                          scene.erosion.first_step = 0.025;
+                          scene.erosion.maximum_step = 0.05;
+                        })});
+  table.rows.push_back({"h = 1 m (the scene as shipped)", scene_with(default_scene)});
+  return table;
+}
+
 /// This process's row of the ranks table; run under mpirun -np 1 and -np 2 and combine.
 Table ranks_table(MPI_Comm communicator)
 {
@@ -478,6 +516,8 @@ std::vector<Table> tables_named(const std::string &name, const std::string &out_
   }
   if (wanted("erosion"))
     tables.push_back(erosion_table(out_dir, communicator));
+  if (wanted("erosion_fos"))
+    tables.push_back(erosion_factor_of_safety_table());
   return tables;
 }
 }  // namespace
@@ -497,7 +537,7 @@ int main(int argc, char **argv)
   app.add_option("--table", table_name, "The study")
     ->required()
     ->check(CLI::IsMember({"validation", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
-                           "ranks", "erosion", "all"}));
+                           "ranks", "erosion", "erosion_fos", "all"}));
   app.add_option("--out-dir", out_dir, "Folder of the runs' outputs (scratch)");
   app.add_option("--repeat", repeats, "Runs per row; the row shows the run of median wall time")
     ->check(CLI::PositiveNumber);
