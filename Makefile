@@ -9,8 +9,10 @@ PYTHON     ?= /usr/bin/python3
 
 # Debian 12 packages the project builds and runs with. libopenblas0-serial replaces the reference
 # BLAS under MUMPS (the FE application's direct solver) without starting threads of its own.
+# libceres-dev is the optimizer of suffusion-calibrate (bounds and covariance).
 PACKAGES := cmake make g++ pkg-config libeigen3-dev nlohmann-json3-dev libcli11-dev libdeal.ii-dev \
-            libgtest-dev googletest libomp-dev python3-matplotlib python3-numpy libopenblas0-serial
+            libgtest-dev googletest libomp-dev python3-matplotlib python3-numpy libopenblas0-serial \
+            libceres-dev
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

@@ -1,4 +1,5 @@
-# The compact DEM: library (dem/), command-line tool (tools/), benchmark (bench/).
+# The compact DEM: library (dem/), command-line tool (tools/), the calibration of the Chang–Hicher
+# card on its triaxials (calibrate/), benchmark (bench/).
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 add_library(suffusion_dem STATIC
@@ -25,6 +26,7 @@ target_compile_options(suffusion_dem PRIVATE $<$<CONFIG:Release>:-O3>)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
   add_subdirectory(tools)
 endif()
+add_subdirectory(calibrate)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

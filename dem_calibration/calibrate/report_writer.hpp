@@ -1,0 +1,25 @@
+#pragma once
+// The calibration report in a directory: report.json (fitted values, standard errors,
+// correlations, residuals per test, cost, wall time, warnings, where each test's state came from),
+// curves.csv (data and fit at the fit's points) and fit.png (η and ε_v against ε_1, all tests,
+// drawn by plot_fit.py with the system Python's matplotlib).
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "fit_problem.hpp"
+
+namespace suffusion::calibration {
+
+/// The report as JSON; `command` is the command line that made it.
+nlohmann::json report_json(const FitProblem& problem, const FitResult& result, const std::string& command);
+
+/// Writes report.json and curves.csv into `directory` (which must exist), each atomically.
+void write_report(const std::string& directory, const FitProblem& problem, const FitResult& result,
+                  const std::string& command);
+
+/// Runs plot_fit.py on DIR/curves.csv to make DIR/fit.png; warns on stderr and returns false if
+/// Python or matplotlib is missing (the CSV has the data).
+bool draw_fit(const std::string& directory);
+
+}  // namespace suffusion::calibration
