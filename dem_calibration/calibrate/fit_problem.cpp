@@ -8,6 +8,7 @@
 
 #include <ceres/ceres.h>
 
+#include "input_error.hpp"
 #include "load_tests.hpp"
 #include "suffusion/material/chang_hicher.hpp"
 #include "suffusion/material/voigt.hpp"
@@ -25,6 +26,13 @@ double packing_factor(double e) { return (1 + e) * e; }
 /// 1e-6 a relative step of 1e-3 keeps the noise in the Jacobian near 1e-3 of its size while the
 /// central difference's own error (h²) stays below it.
 constexpr double relative_step = 1e-3;
+
+/// A law run near the edge of equilibrium can sub-step and halve its steps almost without end
+/// (minutes for one trial card). A sound card needs 2–5 updates per step at the default step
+/// strain, a very strong one 60; past these budgets the run counts as failed, which the
+/// optimizer treats as infeasible.
+constexpr int max_substeps_per_increment = 1000;
+constexpr long max_updates_per_step = 500;
 
 /// One test's residual block for Ceres.
 class TestCost {
@@ -104,6 +112,8 @@ ModelCurve FitProblem::simulate(const ChangHicherParameters& parameters, const C
   options.p0 = test.confining;
   options.axial_strain = test.eps_axial.back();
   options.steps = std::max(2, static_cast<int>(std::ceil(options.axial_strain / settings_.step_strain)));
+  options.max_substeps = max_substeps_per_increment;
+  options.max_updates = max_updates_per_step * options.steps;
   const material::ChangHicherLaw law(parameters);
   const material::LoadTestResult run = material::run_load_test(law, "drained-triaxial", options);
   std::vector<double> strain, eta, eps_vol;
@@ -147,6 +157,17 @@ FitResult FitProblem::solve() const {
   const std::string degenerate = degeneracy_warning(keys_, tied_);
   if (!degenerate.empty()) result.warnings.push_back(degenerate);
   const int n_keys = static_cast<int>(x.size());
+
+  // A start card whose law fails a test gives the optimizer nothing to start from.
+  for (std::size_t t = 0; t < tests_.size(); ++t) {
+    const ModelCurve curve = simulate(test_parameters(x.data(), t), tests_[t]);
+    if (curve.failed) {
+      std::ostringstream message;
+      message << tests_[t].curve.source << ": the law with the start card finds no equilibrium beyond axial strain "
+              << curve.failed_at_axial_strain << " (choose another --start)";
+      throw InputError(message.str());
+    }
+  }
 
   std::atomic<long> evaluations{0};
   ceres::Problem problem;
@@ -198,7 +219,14 @@ FitResult FitProblem::solve() const {
   ceres::Covariance covariance(covariance_options);
   const std::vector<std::pair<const double*, const double*>> block = {{x.data(), x.data()}};
   Eigen::MatrixXd cov(n_keys, n_keys);
-  if (covariance.Compute(block, &problem) && covariance.GetCovarianceBlock(x.data(), x.data(), cov.data())) {
+  // Ceres's covariance does not survive a Jacobian that cannot be evaluated: check it first.
+  double cost_at_end = 0;
+  ceres::CRSMatrix jacobian;
+  const bool jacobian_ok =
+      !result.optimizer_failed &&
+      problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost_at_end, nullptr, nullptr, &jacobian);
+  if (jacobian_ok && covariance.Compute(block, &problem) &&
+      covariance.GetCovarianceBlock(x.data(), x.data(), cov.data())) {
     cov *= result.residual_variance;  // symmetric: row or column order does not matter
     result.correlation.resize(n_keys, n_keys);
     for (int i = 0; i < n_keys; ++i) {

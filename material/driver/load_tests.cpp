@@ -20,9 +20,10 @@ public:
   Runner(const ChangHicherLaw &law, const LoadTestOptions &options)
     : point_(law, law.initial_state(options.p0 * (Vector6() << 1, 1, 1, 0, 0, 0).finished(),
                                     law.parameters().e0)),
-      law_(law)
+      law_(law), max_updates_(options.max_updates)
   {
     point_.tolerance = options.tolerance;
+    point_.max_substeps = options.max_substeps;
     record("start");
   }
 
@@ -32,6 +33,12 @@ public:
     {
       result.failed = true;
       result.failure_reason = "no equilibrium during " + stage;
+      return false;
+    }
+    if (max_updates_ > 0 && point_.updates() > max_updates_)
+    {
+      result.failed = true;
+      result.failure_reason = "update budget exceeded during " + stage;
       return false;
     }
     record(stage);
@@ -59,6 +66,7 @@ private:
 
   MaterialPoint point_;
   const ChangHicherLaw &law_;
+  long max_updates_;
 };
 
 /// A step with the given control of the normal components and zero shear strain.

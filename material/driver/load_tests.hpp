@@ -19,6 +19,11 @@ struct LoadTestOptions
   double failure_strain = 0.20;  ///< erosion: axial strain since extraction began that counts as failure
   int steps = 0;                 ///< steps of the main stage; 0 takes the test's default
   double tolerance = 0;          ///< relative stress error; 0 takes the card's
+  /// Budgets for callers that run many tests (the calibration's optimizer, which also tries cards
+  /// where the law barely holds): sub-steps per increment (0: the law's default) and material
+  /// updates per test (0: none), beyond which the test stops as failed.
+  int max_substeps = 0;
+  long max_updates = 0;
   std::string path_file;         ///< for test "path"
 };
 

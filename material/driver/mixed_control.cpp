@@ -16,6 +16,8 @@ bool MaterialPoint::attempt(const ControlledStep &step, ChangHicherState &end,
 {
   IntegrationOptions options;
   options.tolerance = tolerance;
+  if (max_substeps > 0)
+    options.max_substeps = max_substeps;
   int free[6], n_free = 0;
   for (int a = 0; a < 6; ++a)
     if (step.stress_controlled[a])

@@ -34,6 +34,7 @@ public:
   const Matrix6 &tangent() const { return tangent_; }
   long updates() const { return updates_; }          ///< calls of the one-step integrator
   double tolerance = 0;                               ///< 0 takes the card's
+  int max_substeps = 0;                               ///< per increment; 0 takes the law's default
 
 private:
   /// One attempt at a (partial) step from the current state; false if it did not converge.

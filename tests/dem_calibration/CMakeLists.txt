@@ -6,3 +6,16 @@ foreach(name contact_law sample protocol determinism command_line)
 endforeach()
 target_compile_definitions(dem_test_command_line PRIVATE SUFFUSION_DEM_EXECUTABLE="$<TARGET_FILE:suffusion-dem>")
 add_dependencies(dem_test_command_line suffusion-dem)
+
+# suffusion-calibrate: the fit (library) and the executable's handling of bad input.
+add_executable(calibration_test_fit test_calibration_fit.cpp)
+target_link_libraries(calibration_test_fit PRIVATE suffusion::calibration GTest::gtest_main)
+gtest_discover_tests(calibration_test_fit DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+add_executable(calibration_test_command_line test_calibration_command_line.cpp)
+target_link_libraries(calibration_test_command_line PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(calibration_test_command_line PRIVATE
+  SUFFUSION_CALIBRATE_EXECUTABLE="$<TARGET_FILE:suffusion-calibrate>"
+  SUFFUSION_POINT_EXECUTABLE="$<TARGET_FILE:suffusion-point>"
+  SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(calibration_test_command_line suffusion-calibrate suffusion-point)
+gtest_discover_tests(calibration_test_command_line DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
