@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "input_error.hpp"
+#include "parse_number.hpp"
 
 namespace suffusion::calibration {
 namespace {
@@ -20,16 +21,6 @@ std::pair<std::string, std::string> key_and_value(const std::string& entry, cons
   if (equals == std::string::npos || equals == 0 || equals + 1 == entry.size())
     throw InputError(option + " '" + entry + "': expected KEY=VALUE");
   return {entry.substr(0, equals), entry.substr(equals + 1)};
-}
-
-bool parse_number(const std::string& text, double& value) {
-  std::size_t used = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == text.size() && std::isfinite(value);
 }
 
 std::string known_names() {

@@ -31,8 +31,8 @@ constexpr double relative_step = 1e-3;
 /// (minutes for one trial card). A sound card needs 2–5 updates per step at the default step
 /// strain, a very strong one 60; past these budgets the run counts as failed, which the
 /// optimizer treats as infeasible.
-constexpr int max_substeps_per_increment = 1000;
-constexpr long max_updates_per_step = 500;
+constexpr int max_substeps_per_increment = 100;
+constexpr long max_updates_per_step = 100;
 
 /// One test's residual block for Ceres.
 class TestCost {
@@ -192,7 +192,9 @@ FitResult FitProblem::solve() const {
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = settings_.max_iterations;
   options.num_threads = settings_.threads;
-  options.function_tolerance = 1e-8;
+  // The law's curves carry the integrator's noise (about 1e-6 relative): a relative change of the
+  // cost below 1e-5 is not progress (on the DEM curves the last 1e-4 took 70 s an iteration).
+  options.function_tolerance = 1e-5;
   options.parameter_tolerance = 1e-8;
   options.logging_type = ceres::SILENT;
   ProgressLine progress;

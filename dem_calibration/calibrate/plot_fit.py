@@ -25,12 +25,17 @@ def main(csv_path, png_path):
     figure, (top, bottom) = plt.subplots(1, 2, figsize=(11, 4.2))
     for index, rows in sorted(tests.items()):
         colour = f"C{index % 10}"
-        strain = [100 * float(r["eps_axial"]) for r in rows]
+        # Every test starts isotropic and unstrained (η = 0, εv = 0), the point the fit leaves out.
+        strain = [0.0] + [100 * float(r["eps_axial"]) for r in rows]
+
+        def column(name, scale=1.0):
+            return [0.0] + [scale * float(r[name]) for r in rows]
+
         label = f"{float(rows[0]['confining']) / 1e3:.0f} kPa ({os.path.basename(rows[0]['file'])})"
-        top.plot(strain, [float(r["eta_data"]) for r in rows], "o", color=colour, markersize=3, label=label + ", data")
-        top.plot(strain, [float(r["eta_fit"]) for r in rows], "-", color=colour, label="fit")
-        bottom.plot(strain, [100 * float(r["eps_vol_data"]) for r in rows], "o", color=colour, markersize=3)
-        bottom.plot(strain, [100 * float(r["eps_vol_fit"]) for r in rows], "-", color=colour)
+        top.plot(strain, column("eta_data"), "o", color=colour, markersize=3, label=label)
+        top.plot(strain, column("eta_fit"), "-", color=colour)
+        bottom.plot(strain, column("eps_vol_data", 100), "o", color=colour, markersize=3)
+        bottom.plot(strain, column("eps_vol_fit", 100), "-", color=colour)
     top.set_xlabel("axial strain ε1 [%]")
     top.set_ylabel("stress ratio η = q/p")
     top.legend(fontsize=7)

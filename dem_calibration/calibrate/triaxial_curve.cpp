@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "input_error.hpp"
+#include "parse_number.hpp"
 
 namespace suffusion::calibration {
 namespace {
@@ -24,16 +25,6 @@ std::vector<std::string> split(const std::string& line) {
   std::string cell;
   while (std::getline(stream, cell, ',')) cells.push_back(trimmed(cell));
   return cells;
-}
-
-bool parse_number(const std::string& text, double& value) {
-  std::size_t used = 0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == text.size() && std::isfinite(value);
 }
 
 double median(std::vector<double> values) {
