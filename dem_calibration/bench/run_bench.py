@@ -6,6 +6,8 @@ Stages: "yade"   - Yade's TriaxialTest and suffusion-dem on the same scene (Yade
                    medians; 10,000 spheres for timing over a shorter strain.
         "threads" - suffusion-dem 1 vs 2 threads, 10,000 spheres, triaxial phase.
         "error"  - speed against error: time-step fraction, inertial number, damping, particle count.
+        "calibration" - suffusion-calibrate on the 10,000-sphere campaign's intact triaxials (50/100/200 kPa)
+                   from the seed's card: wall time and residuals against the points per curve.
 """
 import argparse
 import json
@@ -188,6 +190,26 @@ class Bench:
                              steps=s["steps"], us=s["us_per_particle_step"]))
             json.dump(rows, open(self.path("speed_error.json"), "w"), indent=2)
 
+    def stage_calibration(self):
+        a = self.a
+        runs = os.path.join(os.path.dirname(os.path.dirname(HERE)), "dem_calibration", "results", "campaign_10000", "runs")
+        files = ",".join(os.path.join(runs, "triaxial_intact_%dkPa.csv" % p) for p in (100, 50, 200))
+        card = os.path.join(os.path.dirname(os.path.dirname(HERE)), "material", "cards", "seed_table2.json")
+        rows = []
+        for points in a.calibration_points:
+            report = self.path("calibration_points%d" % points)
+            sh([os.path.join(a.bin, "suffusion-calibrate"), "--triaxial", files, "--start", card,
+                "--fix", "branch_length=0.001253", "--grading-cube-ratio", "1.2583", "--points", str(points),
+                "--step-strain", "5e-4", "--max-iterations", str(a.calibration_iterations), "--threads", "2",
+                "--out", os.path.join(report, "card.json"), "--report", report, "--no-figure"], report + ".log")
+            r = load(os.path.join(report, "report.json"))
+            tests = r["tests"]
+            rows.append({"points": points, "wall_seconds": r["wall_seconds"], "iterations": r["iterations"],
+                         "law_runs": r["law_runs"], "cost": r["cost"],
+                         "rms_eta": max(t["rms_eta"] for t in tests), "rms_eps_vol": max(t["rms_eps_vol"] for t in tests),
+                         "fitted": {k: v["value"] for k, v in r["fitted"].items()}})
+            json.dump(rows, open(self.path("calibration.json"), "w"), indent=2)
+
     # ---------------------------------------------------------------------------------------------
     def tables(self):
         out = []
@@ -237,6 +259,17 @@ class Bench:
                     r["n"], r["dt"], r["inertial"], r["damping"], r["porosity"], r["peak_phi"], r["late_phi"],
                     r["peak_phi"] - b["peak_phi"], r["late_phi"] - b["late_phi"], r["porosity"] - b["porosity"],
                     r["seconds"], r["us"]))
+        p = self.path("calibration.json")
+        if os.path.exists(p):
+            rows = load(p)
+            out.append("\n### Calibration against points per curve (10,000-sphere intact triaxials, seed card start, 2 threads)\n")
+            out.append("| points per curve | wall s | iterations | law runs | largest rms eta | largest rms eps_v | e_ref | lambda | phi_mu | m | kp/kn |")
+            out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+            for r in rows:
+                f = r["fitted"]
+                out.append("| %d | %.0f | %d | %d | %.4f | %.5f | %.3f | %.4f | %.2f | %.2f | %.3g |" % (
+                    r["points"], r["wall_seconds"], r["iterations"], r["law_runs"], r["rms_eta"], r["rms_eps_vol"],
+                    f["e_ref"], f["lambda"], f["phi_mu_deg"], f["m"], f["kp_over_kn"]))
         text = "\n".join(out) + "\n"
         open(self.path("tables.md"), "w").write(text)
         print(text)
@@ -259,6 +292,9 @@ def main():
     ap.add_argument("--sizes", type=lambda t: [int(x) for x in t.split(",")], default=[1000, 5000, 10000],
                     help="particle counts of the speed-vs-error stage (besides 2000)")
     ap.add_argument("--inertial-numbers", type=lambda t: [float(x) for x in t.split(",")], default=[3e-4, 3e-3, 1e-2])
+    ap.add_argument("--calibration-points", type=lambda t: [int(x) for x in t.split(",")], default=[10, 25, 50],
+                    help="points per curve of the calibration stage")
+    ap.add_argument("--calibration-iterations", type=int, default=8, help="optimizer iterations of the calibration stage")
     ap.add_argument("stages", nargs="*", default=["yade", "threads", "error"])
     a = ap.parse_args()
     b = Bench(a)

@@ -90,8 +90,9 @@ int main(int argc, char** argv) {
   try {
     std::string command = "suffusion-calibrate";
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    require_directory_of(out_path, "--out");
+    // The report directory first: the card may be written into it.
     if (!report_directory.empty()) std::filesystem::create_directories(report_directory);
+    require_directory_of(out_path, "--out");
 
     material::ChangHicherParameters start;
     if (!start_path.empty()) {
