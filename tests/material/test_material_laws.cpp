@@ -61,6 +61,7 @@ TEST(MaterialLaws, MakeLawBuildsEveryShippedCard)
   {
     const char *card, *model;
   } cards[] = {{"seed_table2.json", "chang-hicher"},
+               {"dem_calibrated.json", "chang-hicher"},
                {"griffiths_lane_ex1.json", "mohr-coulomb"},
                {"ssnp006.json", "mohr-coulomb"},
                {"infinite_slope.json", "mohr-coulomb"},
