@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "input_error.hpp"
 
@@ -49,9 +50,13 @@ std::vector<CalibrationTest> make_calibration_tests(const std::vector<TriaxialCu
       test.void_ratio_source = "the start card's e0";
     }
     if (!(test.void_ratio > 0)) throw InputError(c.source + ": initial void ratio must be positive");
-    if (options.contact_density_from_data && c.coordination && c.porosity)
-      test.contact_density =
-          0.5 * *c.coordination * (1 - *c.porosity) * 6 / M_PI / options.grading_cube_ratio;
+    if (options.contact_density_from_data && c.coordination && c.porosity) {
+      test.contact_density = 0.5 * *c.coordination * (1 - *c.porosity) * 6 / M_PI / options.grading_cube_ratio;
+      test.contact_density_source = "from the data: (z/2)(1-n)(6/pi)/(mean d^3/(mean d)^3), z = " +
+                                    std::to_string(*c.coordination) + " and n = " + std::to_string(*c.porosity) +
+                                    " (columns 'coordination', 'porosity', first row), mean d^3/(mean d)^3 = " +
+                                    std::to_string(options.grading_cube_ratio) + " (--grading-cube-ratio)";
+    }
 
     const double strain_end = c.eps_axial.back();
     std::vector<double> eta(c.p.size());

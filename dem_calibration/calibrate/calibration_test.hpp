@@ -17,6 +17,7 @@ struct CalibrationTest {
   /// N l³/V of the sample from its coordination z and porosity n:
   /// (z/2)(1 − n)(6/π) / (mean d³ / (mean d)³), when the data have both columns.
   std::optional<double> contact_density;
+  std::string contact_density_source;  ///< the formula and the grading ratio used, when derived
   /// The fit's points: axial strains ε_max j/K (j = 1..K) and the data interpolated there.
   std::vector<double> eps_axial, eta, eps_vol;
 };

@@ -44,8 +44,7 @@ nlohmann::json report_json(const FitProblem& problem, const FitResult& result, c
     if (problem.contact_density_fitted())
       density_source = "fitted (at the card's e0), moved to this e0 by Eq. 14";
     else if (test.contact_density)
-      density_source =
-          "from the data: (z/2)(1-n)(6/pi)/(mean d^3/(mean d)^3), columns 'coordination' and 'porosity', first row";
+      density_source = test.contact_density_source;
     tests.push_back({{"file", test.curve.source},
                      {"confining", test.confining},
                      {"confining_source", test.confining_source},
