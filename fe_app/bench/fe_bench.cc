@@ -375,7 +375,11 @@ std::vector<Column> erosion_columns()
 {
   return {{"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
           {"crest settlement [mm]", [](const json &summary) {
-             return format("%.4f", -1e3 * summary["erosion"]["monitor_displacement"][1].get<double>());
+             // No accepted erosion step, no displacement to report.
+             const json &erosion = summary["erosion"];
+             return erosion.contains("monitor_displacement")
+                      ? format("%.4f", -1e3 * erosion["monitor_displacement"][1].get<double>())
+                      : std::string("—");
            }}};
 }
 
