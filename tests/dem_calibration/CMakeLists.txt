@@ -19,3 +19,10 @@ target_compile_definitions(calibration_test_command_line PRIVATE
   SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(calibration_test_command_line suffusion-calibrate suffusion-point)
 gtest_discover_tests(calibration_test_command_line DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The committed verification table (the law against the DEM's extractions) is regenerated from the
+# committed campaign and cards and must match cell by cell.
+add_test(NAME dem_verification_table_is_current
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_verification_table.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:suffusion-point> ${CMAKE_CURRENT_BINARY_DIR}/verification)
+set_tests_properties(dem_verification_table_is_current PROPERTIES TIMEOUT 120)
