@@ -49,7 +49,8 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     os.makedirs(args.figures, exist_ok=True)
 
-    print("Drained triaxials of the seed card")
+    card_name = os.path.splitext(os.path.basename(args.card))[0]
+    print("Drained triaxials of the card %s" % card_name)
     triaxials, peaks = {}, []
     for p0 in PRESSURES:
         rows, summary = run_point(args.bin, args.card, args.out, "drained-triaxial", ["--p0", "%g" % p0])
@@ -78,9 +79,10 @@ def main():
         if after:
             degraded_peaks.append(max(r["eta"] for r in after))
     if degraded_peaks:
-        # The degraded samples harden monotonically; their friction at 25 % is their strength.
+        # The strength of a degraded sample: the peak of its triaxial after erosion (the samples
+        # soften a little after it, the seed card's from 0.753 to 0.738).
         eta = max(degraded_peaks)
-        print("  degraded samples, eta at 25 %% after erosion: %.3f (%.1f deg; seed 19.3)"
+        print("  degraded samples, peak eta of the triaxial after erosion: %.3f (%.1f deg; seed 19.3)"
               % (eta, math.degrees(math.asin(3 * eta / (6 + eta)))))
 
     try:
@@ -100,7 +102,7 @@ def main():
     bottom.set_ylabel("dV/V (%)  (dilation > 0)")
     bottom.set_xlabel("axial strain (%)")
     top.legend()
-    top.set_title("Chang-Hicher, seed card: drained triaxials")
+    top.set_title("Chang-Hicher, card %s: drained triaxials" % card_name)
     figure.tight_layout()
     figure.savefig(os.path.join(args.figures, "drained_triaxials.png"), dpi=120)
 
