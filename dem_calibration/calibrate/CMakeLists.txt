@@ -6,7 +6,10 @@ add_library(suffusion_calibration STATIC
   triaxial_curve.cpp
   calibration_test.cpp
   fit_keys.cpp
+  least_squares.cpp
   fit_problem.cpp
+  scalar_targets.cpp
+  target_fit_problem.cpp
   report_writer.cpp)
 add_library(suffusion::calibration ALIAS suffusion_calibration)
 target_include_directories(suffusion_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

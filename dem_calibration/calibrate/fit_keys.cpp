@@ -120,6 +120,14 @@ std::vector<FittedKey> select_fitted_keys(const std::vector<std::string>& fit, c
   return selected;
 }
 
+ChangHicherParameters with_fitted_values(const ChangHicherParameters& card, const std::vector<FittedKey>& keys,
+                                         const std::vector<TiedKey>& tied, const double* x) {
+  ChangHicherParameters p = card;
+  for (std::size_t k = 0; k < keys.size(); ++k) p.*keys[k].member = x[k];
+  for (const TiedKey& tie : tied) p.*tie.member = x[tie.source];
+  return p;
+}
+
 std::vector<std::string> fixed_key_names(const std::vector<std::string>& fixes) {
   std::vector<std::string> names;
   for (const std::string& entry : fixes) names.push_back(key_and_value(entry, "--fix").first);

@@ -56,6 +56,11 @@ material::ChangHicherParameters apply_fixed_keys(const material::ChangHicherPara
                                                  const std::vector<std::string>& fixes,
                                                  const std::vector<std::string>& fitted_names);
 
+/// `card` with the fitted keys at `x` (one value per key) and the tied keys following them.
+material::ChangHicherParameters with_fitted_values(const material::ChangHicherParameters& card,
+                                                   const std::vector<FittedKey>& keys,
+                                                   const std::vector<TiedKey>& tied, const double* x);
+
 /// The names given to --fix (to know which state keys the user has set).
 std::vector<std::string> fixed_key_names(const std::vector<std::string>& fixes);
 

@@ -1,14 +1,11 @@
 #include "fit_problem.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
-#include <ceres/ceres.h>
-
 #include "input_error.hpp"
+#include "law_run_budget.hpp"
 #include "load_tests.hpp"
 #include "suffusion/material/chang_hicher.hpp"
 #include "suffusion/material/voigt.hpp"
@@ -20,47 +17,6 @@ using material::ChangHicherParameters;
 
 /// (1 + e) e: N/V ∝ 1 / ((1 + e) e) at a given number of grains (MODEL.md, Eq. 14).
 double packing_factor(double e) { return (1 + e) * e; }
-
-/// The law's η and ε_v are smooth in the parameters only to the integrator's tolerance (its
-/// sub-step choice jumps), so the derivative step must be far above that noise: at the default
-/// 1e-6 a relative step of 1e-3 keeps the noise in the Jacobian near 1e-3 of its size while the
-/// central difference's own error (h²) stays below it.
-constexpr double relative_step = 1e-3;
-
-/// A law run near the edge of equilibrium can sub-step and halve its steps almost without end
-/// (minutes for one trial card). A sound card needs 2–5 updates per step at the default step
-/// strain, a very strong one 60; past these budgets the run counts as failed, which the
-/// optimizer treats as infeasible.
-constexpr int max_substeps_per_increment = 100;
-constexpr long max_updates_per_step = 100;
-
-/// One test's residual block for Ceres.
-class TestCost {
- public:
-  TestCost(const FitProblem& problem, std::size_t test, std::atomic<long>& evaluations)
-      : problem_(problem), test_(test), evaluations_(evaluations) {}
-  bool operator()(double const* const* parameters, double* residuals) const {
-    ++evaluations_;
-    if (!problem_.residuals(parameters[0], test_, residuals)) return false;
-    for (std::size_t i = 0; i < problem_.residuals_per_test(test_); ++i)
-      if (!std::isfinite(residuals[i])) return false;
-    return true;
-  }
-
- private:
-  const FitProblem& problem_;
-  std::size_t test_;
-  std::atomic<long>& evaluations_;
-};
-
-class ProgressLine : public ceres::IterationCallback {
- public:
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    std::fprintf(stderr, "iteration %d: cost %.6g, |step| %.3g, %.1f s\n", s.iteration, s.cost, s.step_norm,
-                 s.cumulative_time_in_seconds);
-    return ceres::SOLVER_CONTINUE;
-  }
-};
 
 double root_mean_square(const double* values, std::size_t n) {
   double sum = 0;
@@ -90,10 +46,7 @@ FitProblem::FitProblem(std::vector<CalibrationTest> tests, std::vector<FittedKey
 }
 
 ChangHicherParameters FitProblem::card_parameters(const double* x) const {
-  ChangHicherParameters p = card_;
-  for (std::size_t k = 0; k < keys_.size(); ++k) p.*keys_[k].member = x[k];
-  for (const TiedKey& tie : tied_) p.*tie.member = x[tie.source];
-  return p;
+  return with_fitted_values(card_, keys_, tied_, x);
 }
 
 ChangHicherParameters FitProblem::test_parameters(const double* x, std::size_t t) const {
@@ -145,22 +98,11 @@ bool FitProblem::residuals(const double* x, std::size_t t, double* out) const {
 
 FitResult FitProblem::solve() const {
   const auto clock_start = std::chrono::steady_clock::now();
-  FitResult result;
-  std::vector<double> x;
-  for (const FittedKey& key : keys_) {
-    result.keys.push_back(key.name);
-    x.push_back(card_.*key.member);
-    result.lower.push_back(key.lower);
-    result.upper.push_back(key.upper);
-  }
-  result.start = x;
-  const std::string degenerate = degeneracy_warning(keys_, tied_);
-  if (!degenerate.empty()) result.warnings.push_back(degenerate);
-  const int n_keys = static_cast<int>(x.size());
-
+  std::vector<double> start;
+  for (const FittedKey& key : keys_) start.push_back(card_.*key.member);
   // A start card whose law fails a test gives the optimizer nothing to start from.
   for (std::size_t t = 0; t < tests_.size(); ++t) {
-    const ModelCurve curve = simulate(test_parameters(x.data(), t), tests_[t]);
+    const ModelCurve curve = simulate(test_parameters(start.data(), t), tests_[t]);
     if (curve.failed) {
       std::ostringstream message;
       message << tests_[t].curve.source << ": the law with the start card finds no equilibrium beyond axial strain "
@@ -168,91 +110,16 @@ FitResult FitProblem::solve() const {
       throw InputError(message.str());
     }
   }
-
-  std::atomic<long> evaluations{0};
-  ceres::Problem problem;
-  ceres::NumericDiffOptions differences;
-  differences.relative_step_size = relative_step;
-  for (std::size_t t = 0; t < tests_.size(); ++t) {
-    auto* cost = new ceres::DynamicNumericDiffCostFunction<TestCost, ceres::CENTRAL>(
-        new TestCost(*this, t, evaluations), ceres::TAKE_OWNERSHIP, differences);
-    cost->AddParameterBlock(n_keys);
-    cost->SetNumResiduals(static_cast<int>(residuals_per_test(t)));
-    problem.AddResidualBlock(cost, nullptr, x.data());
-    result.residual_count += residuals_per_test(t);
-  }
-  for (int k = 0; k < n_keys; ++k) {
-    problem.SetParameterLowerBound(x.data(), k, keys_[k].lower);
-    problem.SetParameterUpperBound(x.data(), k, keys_[k].upper);
-  }
-
-  ceres::Solver::Options options;
-  options.minimizer_type = ceres::TRUST_REGION;
-  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = settings_.max_iterations;
-  options.num_threads = settings_.threads;
-  // The law's curves carry the integrator's noise (about 1e-6 relative): a relative change of the
-  // cost below 1e-5 is not progress (on the DEM curves the last 1e-4 took 70 s an iteration).
-  options.function_tolerance = 1e-5;
-  options.parameter_tolerance = 1e-8;
-  options.logging_type = ceres::SILENT;
-  ProgressLine progress;
-  if (settings_.progress) options.callbacks.push_back(&progress);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  result.initial_cost = summary.initial_cost;
-  result.final_cost = summary.final_cost;
-  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
-  result.termination = summary.message;
-  result.optimizer_failed = summary.termination_type == ceres::FAILURE;
-  result.values = x;
-  if (!result.converged && !result.optimizer_failed) result.warnings.push_back("not converged: " + summary.message);
-
-  // Covariance of the estimate: Ceres gives (JᵀJ)⁻¹ for unit-variance residuals; the residual
-  // variance estimated from the fit scales it (the usual nonlinear least-squares estimate).
-  const std::size_t dof = result.residual_count > x.size() ? result.residual_count - x.size() : 1;
-  result.residual_variance = 2 * result.final_cost / dof;
-  result.standard_errors.assign(x.size(), NAN);
-  ceres::Covariance::Options covariance_options;
-  covariance_options.algorithm_type = ceres::DENSE_SVD;
-  covariance_options.num_threads = settings_.threads;
-  ceres::Covariance covariance(covariance_options);
-  const std::vector<std::pair<const double*, const double*>> block = {{x.data(), x.data()}};
-  Eigen::MatrixXd cov(n_keys, n_keys);
-  // Ceres's covariance does not survive a Jacobian that cannot be evaluated: check it first.
-  double cost_at_end = 0;
-  ceres::CRSMatrix jacobian;
-  const bool jacobian_ok =
-      !result.optimizer_failed &&
-      problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost_at_end, nullptr, nullptr, &jacobian);
-  if (jacobian_ok && covariance.Compute(block, &problem) &&
-      covariance.GetCovarianceBlock(x.data(), x.data(), cov.data())) {
-    cov *= result.residual_variance;  // symmetric: row or column order does not matter
-    result.correlation.resize(n_keys, n_keys);
-    for (int i = 0; i < n_keys; ++i) {
-      result.standard_errors[i] = std::sqrt(std::max(cov(i, i), 0.0));
-      for (int j = 0; j < n_keys; ++j)
-        result.correlation(i, j) = cov(i, j) / std::sqrt(std::max(cov(i, i) * cov(j, j), 1e-300));
-    }
-    for (int i = 0; i < n_keys; ++i)
-      for (int j = i + 1; j < n_keys; ++j)
-        if (std::abs(result.correlation(i, j)) > 0.95) {
-          std::ostringstream warning;
-          warning << "'" << result.keys[i] << "' and '" << result.keys[j] << "' are correlated at "
-                  << result.correlation(i, j) << " (beyond 0.95): these tests cannot tell them apart";
-          result.warnings.push_back(warning.str());
-        }
-  } else {
-    result.warnings.push_back("the covariance could not be computed (rank-deficient Jacobian: some fitted key "
-                              "does not change the curves); standard errors unknown");
-  }
-  for (int k = 0; k < n_keys; ++k) {
-    const double width = keys_[k].upper - keys_[k].lower;
-    if (x[k] - keys_[k].lower < 1e-6 * width || keys_[k].upper - x[k] < 1e-6 * width)
-      result.warnings.push_back("'" + keys_[k].name + "' ends at a bound: widen it with --bound or fix the key");
-  }
+  std::vector<ResidualBlock> blocks;
+  for (std::size_t t = 0; t < tests_.size(); ++t)
+    blocks.push_back({residuals_per_test(t), [this, t](const double* x, double* out) { return residuals(x, t, out); }});
+  std::vector<std::string> warnings;
+  const std::string degenerate = degeneracy_warning(keys_, tied_);
+  if (!degenerate.empty()) warnings.push_back(degenerate);
+  FitResult result;
+  static_cast<LeastSquaresResult&>(result) = solve_least_squares(
+      keys_, start, blocks, {settings_.max_iterations, settings_.threads, settings_.progress}, warnings);
+  const std::vector<double>& x = result.values;
 
   result.card = card_parameters(x.data());
   for (std::size_t t = 0; t < tests_.size(); ++t) {
@@ -276,7 +143,6 @@ FitResult FitProblem::solve() const {
     result.tests.push_back(residual);
     result.curves.push_back(std::move(curve));
   }
-  result.residual_evaluations = evaluations;
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return result;
 }

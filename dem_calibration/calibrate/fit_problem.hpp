@@ -2,7 +2,7 @@
 // The weighted least-squares fit of a Chang–Hicher card to drained triaxials: residuals of the
 // stress ratio η = q/p and of the volumetric strain against the axial strain, all tests at once,
 // each evaluation running the law through the point driver (material/driver, no subprocess);
-// Ceres's Levenberg–Marquardt with bounds, central numeric derivatives and the covariance.
+// solved by least_squares (Ceres).
 #include <string>
 #include <vector>
 
@@ -10,6 +10,7 @@
 
 #include "calibration_test.hpp"
 #include "fit_keys.hpp"
+#include "least_squares.hpp"
 #include "suffusion/material/card.hpp"
 
 namespace suffusion::calibration {
@@ -38,24 +39,10 @@ struct TestResidual {
   bool model_failed = false;
 };
 
-struct FitResult {
-  std::vector<std::string> keys;
-  std::vector<double> start, values, lower, upper;
-  std::vector<double> standard_errors;  ///< NaN when the covariance could not be computed
-  Eigen::MatrixXd correlation;          ///< empty when the covariance could not be computed
-  double initial_cost = 0, final_cost = 0;  ///< ½ Σ r² of the weighted residuals
-  double residual_variance = 0;             ///< 2 cost / (residuals − keys): scales the covariance
-  int iterations = 0;
-  bool converged = false;
-  bool optimizer_failed = false;  ///< Ceres gave up (not a mere iteration limit)
-  std::string termination;
-  long residual_evaluations = 0;  ///< law runs (one test each)
-  std::size_t residual_count = 0;
-  double wall_seconds = 0;
+struct FitResult : LeastSquaresResult {
   material::ChangHicherParameters card;
   std::vector<TestResidual> tests;
   std::vector<ModelCurve> curves;  ///< the fitted law at each test's points
-  std::vector<std::string> warnings;
 };
 
 class FitProblem {

@@ -14,9 +14,10 @@ nlohmann::json number_or_null(double value) {
   return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
 }
 
-}  // namespace
-
-nlohmann::json report_json(const FitProblem& problem, const FitResult& result, const std::string& command) {
+/// What both reports share: the fitted keys with their errors and bounds, the ties, the
+/// correlations and the optimizer's figures.
+nlohmann::json least_squares_json(const LeastSquaresResult& result, const std::vector<TiedKey>& ties,
+                                  const std::string& command) {
   nlohmann::json fitted = nlohmann::json::object();
   for (std::size_t k = 0; k < result.keys.size(); ++k)
     fitted[result.keys[k]] = {{"value", result.values[k]},
@@ -25,7 +26,7 @@ nlohmann::json report_json(const FitProblem& problem, const FitResult& result, c
                               {"lower", result.lower[k]},
                               {"upper", result.upper[k]}};
   nlohmann::json tied = nlohmann::json::object();
-  for (const TiedKey& tie : problem.tied()) tied[tie.name] = tie.follows;
+  for (const TiedKey& tie : ties) tied[tie.name] = tie.follows;
   nlohmann::json correlation = nullptr;
   if (result.correlation.size() > 0) {
     correlation = nlohmann::json::array();
@@ -35,6 +36,26 @@ nlohmann::json report_json(const FitProblem& problem, const FitResult& result, c
       correlation.push_back(row);
     }
   }
+  return {{"command", command},
+          {"fitted", fitted},
+          {"keys", result.keys},
+          {"tied", tied},
+          {"correlation", correlation},
+          {"initial_cost", result.initial_cost},
+          {"cost", result.final_cost},
+          {"residual_variance", number_or_null(result.residual_variance)},
+          {"residuals", result.residual_count},
+          {"iterations", result.iterations},
+          {"converged", result.converged},
+          {"termination", result.termination},
+          {"law_runs", result.residual_evaluations},
+          {"wall_seconds", result.wall_seconds},
+          {"warnings", result.warnings}};
+}
+
+}  // namespace
+
+nlohmann::json report_json(const FitProblem& problem, const FitResult& result, const std::string& command) {
   nlohmann::json tests = nlohmann::json::array();
   for (std::size_t t = 0; t < problem.tests().size(); ++t) {
     const CalibrationTest& test = problem.tests()[t];
@@ -61,29 +82,40 @@ nlohmann::json report_json(const FitProblem& problem, const FitResult& result, c
                      {"rms_eps_vol", residual.rms_eps_vol},
                      {"model_failed", residual.model_failed}});
   }
-  return {{"command", command},
-          {"fitted", fitted},
-          {"keys", result.keys},
-          {"tied", tied},
-          {"correlation", correlation},
-          {"tests", tests},
-          {"weights",
-           {{"eta_scale", problem.eta_scale()},
-            {"eps_vol_scale", problem.eps_vol_scale()},
-            {"volumetric_weight", problem.settings().volumetric_weight},
-            {"residual", "(model - data) / scale, the eps_vol ones times volumetric_weight"}}},
-          {"law_step_strain", problem.settings().step_strain},
-          {"initial_cost", result.initial_cost},
-          {"cost", result.final_cost},
-          {"residual_variance", result.residual_variance},
-          {"residuals", result.residual_count},
-          {"iterations", result.iterations},
-          {"converged", result.converged},
-          {"termination", result.termination},
-          {"law_runs", result.residual_evaluations},
-          {"wall_seconds", result.wall_seconds},
-          {"warnings", result.warnings},
-          {"card", material::to_json(result.card)}};
+  nlohmann::json report = least_squares_json(result, problem.tied(), command);
+  report["tests"] = tests;
+  report["weights"] = {{"eta_scale", problem.eta_scale()},
+                       {"eps_vol_scale", problem.eps_vol_scale()},
+                       {"volumetric_weight", problem.settings().volumetric_weight},
+                       {"residual", "(model - data) / scale, the eps_vol ones times volumetric_weight"}};
+  report["law_step_strain"] = problem.settings().step_strain;
+  report["card"] = material::to_json(result.card);
+  return report;
+}
+
+nlohmann::json target_report_json(const TargetFitProblem& problem, const TargetFitResult& result,
+                                  const std::string& command) {
+  nlohmann::json targets = nlohmann::json::array();
+  for (const TargetResidual& target : result.targets)
+    targets.push_back({{"name", target.name},
+                       {"target", target.target},
+                       {"scale", target.scale},
+                       {"start_value", number_or_null(target.start_value)},
+                       {"fitted_value", number_or_null(target.fitted_value)},
+                       {"residual", number_or_null(target.residual)}});
+  const TargetSet& set = problem.targets();
+  nlohmann::json report = least_squares_json(result, problem.tied(), command);
+  report["targets_file"] = set.source;
+  report["targets"] = targets;
+  report["conditions"] = {{"p0", set.p0}, {"envelope_pressures", set.envelope_pressures}, {"fe_max", set.fe_max}};
+  report["residual"] = "(law - target) / scale";
+  report["card"] = material::to_json(result.card);
+  return report;
+}
+
+void write_target_report(const std::string& directory, const TargetFitProblem& problem, const TargetFitResult& result,
+                         const std::string& command) {
+  dem::tools::write_json(directory + "/report.json", target_report_json(problem, result, command));
 }
 
 void write_report(const std::string& directory, const FitProblem& problem, const FitResult& result,

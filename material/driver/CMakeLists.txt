@@ -1,6 +1,6 @@
 # suffusion-point: load paths with mixed strain/stress control. The logic is a library that the
 # tests link; the executable only parses, calls and writes.
-add_library(suffusion_point_driver mixed_control.cpp load_tests.cpp)
+add_library(suffusion_point_driver mixed_control.cpp load_tests.cpp strength_measures.cpp)
 target_include_directories(suffusion_point_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suffusion_point_driver PUBLIC suffusion::material)
 

@@ -141,3 +141,67 @@ TEST(CalibrateCommandLine, WritesTheCardAndTheReport) {
                       "calibrate_refit.json --no-figure"),
             0);
 }
+
+TEST(CalibrateCommandLine, BadTargetFilesExitTwoNamingFileAndKey) {
+  const auto targets = [](const std::string& name, const std::string& text) {
+    return "--targets " + write(name, text);
+  };
+  expect_rejected("--targets " + dir() + "calibrate_no_such_targets.json", {"calibrate_no_such_targets.json"});
+  expect_rejected(targets("calibrate_targets_not_json.json", "{\"targets\": "), {"calibrate_targets_not_json.json", "JSON"});
+  expect_rejected(targets("calibrate_targets_array.json", "[1, 2]"), {"calibrate_targets_array.json", "object"});
+  expect_rejected(targets("calibrate_targets_none.json", R"({"p0": 1e5})"), {"calibrate_targets_none.json", "'targets'"});
+  expect_rejected(targets("calibrate_targets_empty.json", R"({"targets": {}})"),
+                  {"calibrate_targets_empty.json", "'targets'"});
+  expect_rejected(targets("calibrate_targets_unknown_key.json", R"({"pressure": 1e5, "targets": {"peak_contraction": 0.004}})"),
+                  {"calibrate_targets_unknown_key.json", "'pressure'"});
+  expect_rejected(targets("calibrate_targets_unknown_target.json", R"({"targets": {"friction": 24}})"),
+                  {"calibrate_targets_unknown_target.json", "'targets.friction'"});
+  expect_rejected(targets("calibrate_targets_text.json", R"({"targets": {"peak_contraction": "0.4 %"}})"),
+                  {"calibrate_targets_text.json", "'targets.peak_contraction'"});
+  expect_rejected(targets("calibrate_targets_scale.json", R"({"targets": {"peak_contraction": {"value": 0.004, "scale": 0}}})"),
+                  {"calibrate_targets_scale.json", "'targets.peak_contraction.scale'"});
+  expect_rejected(targets("calibrate_targets_no_value.json", R"({"targets": {"peak_contraction": {"scale": 0.001}}})"),
+                  {"calibrate_targets_no_value.json", "'targets.peak_contraction.value'"});
+  expect_rejected(targets("calibrate_targets_field.json", R"({"targets": {"peak_contraction": {"value": 0.004, "weight": 1}}})"),
+                  {"calibrate_targets_field.json", "'targets.peak_contraction.weight'"});
+  expect_rejected(targets("calibrate_targets_p0.json", R"({"p0": -1, "targets": {"peak_contraction": 0.004}})"),
+                  {"calibrate_targets_p0.json", "'p0'"});
+  expect_rejected(targets("calibrate_targets_pressures.json",
+                          R"({"envelope_pressures": [1e5, 1e5], "targets": {"envelope_friction_deg": 24}})"),
+                  {"calibrate_targets_pressures.json", "'envelope_pressures'"});
+  expect_rejected(targets("calibrate_targets_ratios.json",
+                          R"({"degraded_stress_ratios": [0, -0.5], "targets": {"degraded_friction_deg": 19}})"),
+                  {"calibrate_targets_ratios.json", "'degraded_stress_ratios[1]'"});
+  expect_rejected(targets("calibrate_targets_fe.json", R"({"fe_max": 1.5, "targets": {"degraded_friction_deg": 19}})"),
+                  {"calibrate_targets_fe.json", "'fe_max'"});
+  const std::string good = write("calibrate_targets_good.json", R"({"targets": {"peak_contraction": 0.004}})");
+  expect_rejected("--targets " + good + " --fit frobnication", {"--fit", "'frobnication'"});
+  expect_rejected("--targets " + good + " --bound kp_over_kn=2:3", {"'kp_over_kn'", "exclude the start"});
+  expect_rejected("--targets " + good + " --triaxial " + driver_curve(), {"--targets"});
+  expect_rejected("--targets " + good + " --points 10", {"--points"});
+}
+
+TEST(CalibrateCommandLine, WritesTheCardAndTheTargetReport) {
+  const std::string card = dir() + "calibrate_targets_card.json";
+  const std::string report = dir() + "calibrate_targets_report";
+  std::filesystem::remove(card);
+  const std::string targets = write("calibrate_targets_contraction.json", R"({"targets": {"peak_contraction": 0.002}})");
+  std::string error;
+  ASSERT_EQ(calibrate("--targets " + targets + " --fix planes=bazant-oh-21 --fit contact_density --out " + card +
+                      " --report " + report, &error),
+            0)
+      << error;
+  const nlohmann::json fitted = nlohmann::json::parse(read(card));
+  EXPECT_EQ(fitted["model"], "chang-hicher");
+  // The seed card contracts by 0.06 % at N l^3/V = 3.14; its contraction is nearly elastic, so
+  // about 1/(N l^3/V): 0.2 % needs about a third of it.
+  EXPECT_LT(fitted["contact_density"].get<double>(), 1.5);
+  const nlohmann::json json = nlohmann::json::parse(read(report + "/report.json"));
+  for (const char* key : {"fitted", "correlation", "targets", "cost", "wall_seconds", "warnings", "card", "command",
+                          "conditions"})
+    EXPECT_TRUE(json.contains(key)) << key;
+  ASSERT_EQ(json["targets"].size(), 1u);
+  EXPECT_NEAR(json["targets"][0]["fitted_value"].get<double>(), 0.002, 2e-5);
+  EXPECT_EQ(json["residual_variance"], nullptr);  // one target, one key: no spare residual
+  EXPECT_NE(json["warnings"].dump().find("as many keys as residuals"), std::string::npos);
+}
