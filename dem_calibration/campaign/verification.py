@@ -20,7 +20,8 @@ dem_fe_final, dem_eps_axial_extraction, dem_eps_vol_extraction, ch_eps_axial_ero
 ch_eps_vol_erosion, then (with --compare-card) the same four ch_ quantities for that card with the
 prefix ch2_. Booleans are true/false; strains are fractions, compression positive (the contract's
 convention), and are the change between the start and the end of extraction (for a failure: the
-last equilibrium the model reached). A cell is empty where the value does not exist (fe at failure
+last equilibrium the model reached). A law that finds no equilibrium while loading to eta fails at
+fe = 0, as the DEM reports a sample that fails at its first removal. A cell is empty where the value does not exist (fe at failure
 of a stable sample, strains of a sample that failed before its first removal).
 """
 import argparse
@@ -79,6 +80,10 @@ def law_run(binary, card, scratch, tag, eta, fe_max, extra=()):
             r[k] = float(r[k])
     with open(base + ".json") as f:
         summary = json.load(f)
+    if summary["failed"] and summary["fe_at_failure"] is None:
+        # No equilibrium already while loading to eta: the sample cannot carry the stress before
+        # any extraction, which the DEM reports as a failure at fe = 0.
+        summary["fe_at_failure"] = 0.0
     loading = [r for r in rows if r["stage"] in ("start", "loading")]
     erosion = [r for r in rows if r["stage"] == "erosion"]
     if erosion:

@@ -29,3 +29,10 @@ add_test(NAME dem_verification_table_is_current
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_verification_table.py
                  ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:suffusion-point> ${CMAKE_CURRENT_BINARY_DIR}/verification)
 set_tests_properties(dem_verification_table_is_current PROPERTIES TIMEOUT 120)
+
+# The whole chain on 300 spheres with the real executables (pack, triaxials, extractions,
+# calibration, verification table), so that it cannot rot; checks what must hold, not numbers.
+add_test(NAME dem_reduced_pipeline
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/reduced_pipeline.py
+                 ${PROJECT_SOURCE_DIR} $<TARGET_FILE_DIR:suffusion-point> ${CMAKE_CURRENT_BINARY_DIR}/reduced_pipeline)
+set_tests_properties(dem_reduced_pipeline PROPERTIES TIMEOUT 300)
