@@ -70,8 +70,13 @@ def main():
         rows, summary = run_point(args.bin, args.card, args.out, "erosion",
                                   ["--eta", "%g" % eta, "--continue-axial-strain", "0.25"])
         erosions[eta] = rows
-        failed[eta] = summary["failed"]
-        verdict = "failure" if summary["failed"] else "stable"
+        # The verdict is the erosion's: a run that fails only in the triaxial after it (on some
+        # cards its first step finds no equilibrium from the exactly isotropic eroded state) eroded
+        # to fe = 5 % stably.
+        failed[eta] = summary["failed"] and "triaxial-after-erosion" not in (summary.get("failure_reason") or "")
+        verdict = "failure" if failed[eta] else "stable"
+        if summary["failed"] and not failed[eta]:
+            verdict += " (then %s)" % summary["failure_reason"]
         fe = "%.2f %%" % (100 * summary["fe_at_failure"]) if summary["fe_at_failure"] is not None else "-"
         end = [r for r in rows if r["stage"] in ("erosion", "loading")][-1]
         print("| %.2f | %s | %s | %.3f %% | %.3f %% |" % (eta, verdict, fe, 100 * end["eps_axial"], 100 * end["eps_vol"]))
