@@ -7,18 +7,25 @@ Stages: "yade"   - Yade's TriaxialTest and suffusion-dem on the same scene (Yade
         "threads" - suffusion-dem 1 vs 2 threads, 10,000 spheres, triaxial phase.
         "error"  - speed against error: time-step fraction, inertial number, damping, particle count.
         "calibration" - suffusion-calibrate on the 10,000-sphere campaign's intact triaxials (50/100/200 kPa)
-                   from the seed's card: wall time and residuals against the points per curve.
+                   from the seed's card: wall time and residuals against the points per curve and the
+                   contact-plane rule, and each fitted card's erosion verdicts against the DEM's
+                   extractions (verification.py) beside the committed card's.
 """
 import argparse
+import csv
 import json
 import resource
 import os
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.dirname(os.path.dirname(HERE))
+DEFAULT_RULE = "bazant-oh-37"
 
 
 def sh(cmd, log, env=None):
@@ -33,7 +40,6 @@ def load(path):
 
 
 def late_eta(csv_path, from_strain):
-    import csv
     rows = [r for r in csv.DictReader(open(csv_path)) if r.get("stage", "triaxial") in ("triaxial", "final")]
     late = [float(r["eta"]) for r in rows if float(r["eps_axial"]) >= from_strain]
     peak = max(float(r["eta"]) for r in rows)
@@ -191,24 +197,77 @@ class Bench:
             json.dump(rows, open(self.path("speed_error.json"), "w"), indent=2)
 
     def stage_calibration(self):
+        """The fit with each points-per-curve count (default rule) and each other contact-plane rule
+        (at --calibration-rule-points); a row whose report exists is read, not refitted (--force)."""
         a = self.a
-        runs = os.path.join(os.path.dirname(os.path.dirname(HERE)), "dem_calibration", "results", "campaign_10000", "runs")
+        runs = os.path.join(SOURCE, "dem_calibration", "results", "campaign_10000", "runs")
         files = ",".join(os.path.join(runs, "triaxial_intact_%dkPa.csv" % p) for p in (100, 50, 200))
-        card = os.path.join(os.path.dirname(os.path.dirname(HERE)), "material", "cards", "seed_table2.json")
+        card = os.path.join(SOURCE, "material", "cards", "seed_table2.json")
+        grid = [(DEFAULT_RULE, points) for points in a.calibration_points]
+        grid += [(rule, a.calibration_rule_points) for rule in a.calibration_rules if rule != DEFAULT_RULE]
+        previous = load(self.path("calibration.json")) if os.path.exists(self.path("calibration.json")) else []
         rows = []
-        for points in a.calibration_points:
-            report = self.path("calibration_points%d" % points)
-            sh([os.path.join(a.bin, "suffusion-calibrate"), "--triaxial", files, "--start", card,
-                "--fix", "branch_length=0.001253", "--grading-cube-ratio", "1.2583", "--points", str(points),
-                "--step-strain", "5e-4", "--max-iterations", str(a.calibration_iterations), "--threads", "2",
-                "--out", os.path.join(report, "card.json"), "--report", report, "--no-figure"], report + ".log")
+        for rule, points in grid:
+            known = [r for r in previous if r.get("rule", DEFAULT_RULE) == rule and r["points"] == points]
+            if known and not a.force:
+                rows.append(dict(known[0], rule=rule))
+                if "card" not in rows[-1]:
+                    rows[-1]["card"] = self.card_of_fit(known[0]["fitted"])
+                continue
+            report = self.path("calibration_points%d" % points + ("" if rule == DEFAULT_RULE else "_" + rule))
+            if a.force or not os.path.exists(os.path.join(report, "report.json")):
+                sh([os.path.join(a.bin, "suffusion-calibrate"), "--triaxial", files, "--start", card,
+                    "--fix", "branch_length=0.001253", "--fix", "planes=" + rule, "--grading-cube-ratio", "1.2583",
+                    "--points", str(points), "--step-strain", "5e-4", "--max-iterations", str(a.calibration_iterations),
+                    "--threads", "2", "--out", os.path.join(report, "card.json"), "--report", report, "--no-figure"],
+                   report + ".log")
             r = load(os.path.join(report, "report.json"))
             tests = r["tests"]
-            rows.append({"points": points, "wall_seconds": r["wall_seconds"], "iterations": r["iterations"],
-                         "law_runs": r["law_runs"], "cost": r["cost"],
+            rows.append({"rule": rule, "points": points, "wall_seconds": r["wall_seconds"],
+                         "iterations": r["iterations"], "law_runs": r["law_runs"], "cost": r["cost"],
                          "rms_eta": max(t["rms_eta"] for t in tests), "rms_eps_vol": max(t["rms_eps_vol"] for t in tests),
-                         "fitted": {k: v["value"] for k, v in r["fitted"].items()}})
+                         "fitted": {k: v["value"] for k, v in r["fitted"].items()}, "card": r["card"]})
             json.dump(rows, open(self.path("calibration.json"), "w"), indent=2)
+        self.calibration_verdicts(rows)
+
+    @staticmethod
+    def card_of_fit(fitted):
+        """The card of a row written before rows kept their card: the committed fit's card with the
+        row's fitted keys (phi_0 tied to phi_mu). Exact: every other key comes from the same data
+        and --fix options in every row."""
+        card = load(os.path.join(SOURCE, "material", "cards", "dem_calibrated.json"))
+        card.update(fitted)
+        card["phi_0_deg"] = card["phi_mu_deg"]
+        return card
+
+    def calibration_verdicts(self, rows):
+        """Each fitted card's law against the DEM's extractions (verification.py): its verdict and fe
+        at failure per eta, and how many verdicts differ from the committed card's."""
+        reference = {}
+        with open(os.path.join(SOURCE, "dem_calibration", "results", "verification.csv")) as f:
+            for r in csv.DictReader(f):
+                reference[float(r["eta"])] = (r["ch_failed"] == "true", r["ch_fe_at_failure"])
+        for row in rows:
+            tag = "calibration_verdicts_%s_points%d" % (row["rule"], row["points"])
+            card = self.path(tag + "_card.json")
+            json.dump(row["card"], open(card, "w"), indent=1)
+            table = self.path(tag + ".csv")
+            # The law's runs and the figures are the verification's business; the table is the result.
+            scratch = tempfile.mkdtemp(prefix="suffusion-bench-verdicts-")
+            sh([sys.executable, os.path.join(SOURCE, "dem_calibration", "campaign", "verification.py"), "--bin", self.a.bin,
+                "--campaign", os.path.join(SOURCE, "dem_calibration", "results", "campaign_10000"), "--card", card,
+                "--out", table, "--figures", os.path.join(scratch, "figures"), "--scratch", os.path.join(scratch, "runs")],
+               self.path(tag + ".log"))
+            shutil.rmtree(scratch)
+            verdicts = {}
+            with open(table) as f:
+                for r in csv.DictReader(f):
+                    verdicts[float(r["eta"])] = (r["ch_failed"] == "true", r["ch_fe_at_failure"])
+            row["verdicts"] = {"%.2f" % eta: (float(fe) if failed else None) for eta, (failed, fe) in sorted(verdicts.items())}
+            row["verdicts_changed"] = sum(verdicts[eta][0] != reference[eta][0] for eta in verdicts)
+            row["fe_shift_max"] = max([abs(float(verdicts[eta][1]) - float(reference[eta][1])) for eta in verdicts
+                                       if verdicts[eta][0] and reference[eta][0]] or [0.0])
+        json.dump(rows, open(self.path("calibration.json"), "w"), indent=2)
 
     # ---------------------------------------------------------------------------------------------
     def tables(self):
@@ -262,14 +321,30 @@ class Bench:
         p = self.path("calibration.json")
         if os.path.exists(p):
             rows = load(p)
-            out.append("\n### Calibration against points per curve (10,000-sphere intact triaxials, seed card start, 2 threads)\n")
-            out.append("| points per curve | wall s | iterations | law runs | largest rms eta | largest rms eps_v | e_ref | lambda | phi_mu | m | kp/kn |")
-            out.append("|---|---|---|---|---|---|---|---|---|---|---|")
+            out.append("\n### Calibration against points per curve and contact-plane rule (10,000-sphere intact triaxials, "
+                       "seed card start, 2 threads)\n")
+            out.append("| rule | points per curve | wall s | iterations | law runs | largest rms eta | largest rms eps_v | "
+                       "e_ref | lambda | phi_mu | m | kp/kn |")
+            out.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
             for r in rows:
                 f = r["fitted"]
-                out.append("| %d | %.0f | %d | %d | %.4f | %.5f | %.3f | %.4f | %.2f | %.2f | %.3g |" % (
-                    r["points"], r["wall_seconds"], r["iterations"], r["law_runs"], r["rms_eta"], r["rms_eps_vol"],
+                out.append("| %s | %d | %.0f | %d | %d | %.4f | %.5f | %.3f | %.4f | %.2f | %.2f | %.3g |" % (
+                    r.get("rule", DEFAULT_RULE).replace("bazant-oh-", "2x"), r["points"], r["wall_seconds"],
+                    r["iterations"], r["law_runs"], r["rms_eta"], r["rms_eps_vol"],
                     f["e_ref"], f["lambda"], f["phi_mu_deg"], f["m"], f["kp_over_kn"]))
+            verdicts = [r for r in rows if "verdicts" in r]
+            if verdicts:
+                etas = list(verdicts[0]["verdicts"].keys())
+                out.append("\nThe fitted card's law against the DEM's extractions (verification.py): fe at failure "
+                           "per eta (- stable), verdicts that differ from the committed card's, largest shift of fe at "
+                           "failure\n")
+                out.append("| rule | points | " + " | ".join("eta %s" % e for e in etas) + " | verdicts changed | fe shift |")
+                out.append("|---|---|" + "---|" * len(etas) + "---|---|")
+                for r in verdicts:
+                    cells = ["-" if r["verdicts"][e] is None else "%.2f %%" % (100 * r["verdicts"][e]) for e in etas]
+                    out.append("| %s | %d | %s | %d | %.2f %% |" % (r["rule"].replace("bazant-oh-", "2x"), r["points"],
+                                                                  " | ".join(cells), r["verdicts_changed"],
+                                                                  100 * r["fe_shift_max"]))
         text = "\n".join(out) + "\n"
         open(self.path("tables.md"), "w").write(text)
         print(text)
@@ -295,6 +370,9 @@ def main():
     ap.add_argument("--calibration-points", type=lambda t: [int(x) for x in t.split(",")], default=[10, 25, 50],
                     help="points per curve of the calibration stage")
     ap.add_argument("--calibration-iterations", type=int, default=8, help="optimizer iterations of the calibration stage")
+    ap.add_argument("--calibration-rules", type=lambda t: t.split(","), default=[DEFAULT_RULE],
+                    help="contact-plane rules of the calibration stage besides the default (bazant-oh-21,bazant-oh-33)")
+    ap.add_argument("--calibration-rule-points", type=int, default=25, help="points per curve of the rule rows")
     ap.add_argument("stages", nargs="*", default=["yade", "threads", "error"])
     a = ap.parse_args()
     b = Bench(a)
