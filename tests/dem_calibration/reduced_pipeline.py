@@ -7,7 +7,7 @@ triaxials (2x21 planes, 8 points per curve, 2 iterations) -> verification.py wit
 What is checked is what must hold whatever a 300-sphere sample does, not its numbers: every stage
 exits 0; the campaign's table has a row per criterion and eta; the card is a card (suffusion-point
 runs a triaxial with it) and its fitted keys are finite and inside their bounds; the report has
-its keys and fit.png; the verification table has its columns, finite numbers, verdicts true/false,
+its keys and fit.png, the fit lowered the cost; the verification table has its columns, finite numbers, verdicts true/false,
 an fe at failure exactly where a model failed, the seven figures' three PNGs.
 
 Usage: reduced_pipeline.py SOURCE_DIR BIN_DIR SCRATCH_DIR
@@ -81,6 +81,7 @@ def main(source, binaries, scratch):
     for key in ("fitted", "correlation", "tests", "cost", "wall_seconds", "warnings", "card"):
         require(key in fit, "report.json lacks %r" % key)
     require(len(fit["tests"]) == 3, "report.json: %d tests, expected 3" % len(fit["tests"]))
+    require(fit["cost"] <= fit["initial_cost"], "the fit raised the cost: %g -> %g" % (fit["initial_cost"], fit["cost"]))
     for key, entry in fit["fitted"].items():
         value = finite(repr(entry["value"]), "report.json fitted %s" % key)
         require(entry["lower"] <= value <= entry["upper"], "fitted %s = %g outside its bounds" % (key, value))
