@@ -459,7 +459,18 @@ Table erosion_factor_of_safety_table()
                           scene.erosion.first_step = 0.025;
                           scene.erosion.maximum_step = 0.05;
                         })});
-  table.rows.push_back({"h = 1 m (the scene as shipped)", scene_with(default_scene)});
+  const Scene shipped = scene_with(default_scene);
+  table.rows.push_back({"h = 1 m (the scene as shipped)", shipped});
+  // What the failing trials cost and what the FoS moves by: Newton giving up on a cycling
+  // residual (Solver/Stall iterations, 0: off), and fewer halvings of the rebuilt trials' steps.
+  for (const unsigned int stall : {0u, 6u})
+    for (const unsigned int halvings : {3u, 4u})
+      if (stall != shipped.solver.stall_iterations || halvings != shipped.strength_reduction.rebuilt_trial_halvings)
+        table.rows.push_back({"h = 1 m, stall " + std::to_string(stall) + ", trial halvings " + std::to_string(halvings),
+                              scene_with(default_scene, [stall, halvings](Scene &scene) {
+                                scene.solver.stall_iterations = stall;
+                                scene.strength_reduction.rebuilt_trial_halvings = halvings;
+                              })});
   return table;
 }
 

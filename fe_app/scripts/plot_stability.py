@@ -1,10 +1,12 @@
 #!/usr/bin/python3
 """Draws stability.png from stability.csv (written by suffusion-fe): the factor of safety and the
-crest settlement against erosion progress (the largest fe in the mesh).
+crest settlement against erosion progress (the largest fe in the mesh). The title names the scene
+and its verdict from the summary.json beside the CSV (the folder's name without one).
 
 Usage: plot_stability.py STABILITY.csv OUT.png
 """
 import csv
+import json
 import os
 import sys
 
@@ -13,6 +15,25 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+
+def title(csv_path):
+    """'scene.prm: failure at t = ..., fe = ... %', or how the erosion ended; from summary.json."""
+    directory = os.path.dirname(os.path.abspath(csv_path))
+    try:
+        with open(os.path.join(directory, "summary.json")) as handle:
+            summary = json.load(handle)
+        scene = os.path.basename(summary["scene"])
+        erosion = summary["erosion"]
+        if summary["failed"]:
+            return (f"{scene}: failure at t = {summary['t_at_failure']:.4f}, "
+                    f"fe = {100 * summary['fe_at_failure']:.2f} %")
+        if erosion["completed"]:
+            return f"{scene}: no failure up to t = {erosion['t_reached']:.4f}, fe = {100 * erosion['fe_max_reached']:.2f} %"
+        return (f"{scene}: erosion stopped at t = {erosion['t_reached']:.4f}, "
+                f"fe = {100 * erosion['fe_max_reached']:.2f} %, not a failure of the dike")
+    except (OSError, ValueError, KeyError, TypeError):
+        return os.path.basename(directory)
 
 
 def main(csv_path, png_path):
@@ -32,6 +53,7 @@ def main(csv_path, png_path):
             top.annotate(f"{fos:.3f}", (fe_percent, fos), textcoords="offset points", xytext=(6, 6), fontsize=8)
     else:
         top.text(0.5, 0.5, "no factor of safety computed", transform=top.transAxes, ha="center", color="gray")
+    top.margins(y=0.15)  # room for the labels above the highest point
     top.axhline(1.0, color="tab:red", linewidth=0.8, linestyle="--")
     top.set_ylabel("factor of safety")
     top.grid(alpha=0.3)
@@ -39,7 +61,7 @@ def main(csv_path, png_path):
     bottom.set_xlabel("largest eroded fraction fe in the zone [%]")
     bottom.set_ylabel("crest settlement since gravity [mm]")
     bottom.grid(alpha=0.3)
-    top.set_title(os.path.basename(os.path.dirname(os.path.abspath(csv_path))), fontsize=10)
+    top.set_title(title(csv_path), fontsize=10)
     figure.tight_layout()
     figure_files.save(figure, png_path)
 

@@ -515,6 +515,8 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
   Vector correction(locally_owned_, communicator_), trial(locally_owned_, communicator_);
   double residual = system_rhs_.l2_norm() / load_scale_;
   outcome.residuals.push_back(residual);
+  double smallest_residual = residual;
+  unsigned int iterations_without_progress = 0;
   for (unsigned int iteration = 0;; ++iteration)
   {
     if (residual <= scene_.solver.residual_tolerance)
@@ -525,6 +527,16 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
     if (iteration == scene_.solver.maximum_iterations)
     {
       outcome.reason = "no convergence in " + std::to_string(iteration) + " iterations";
+      break;
+    }
+    if (residual < smallest_residual)
+    {
+      smallest_residual = residual;
+      iterations_without_progress = 0;
+    }
+    else if (iteration > 0 && ++iterations_without_progress == scene_.solver.stall_iterations)
+    {
+      outcome.reason = "no progress in " + std::to_string(iterations_without_progress) + " iterations";
       break;
     }
     if (!std::isfinite(residual) || residual > 1e6)

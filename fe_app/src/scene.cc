@@ -333,6 +333,11 @@ void SolverParameters::declare(ParameterHandler &prm)
                     "Newton iterations per step before the step is cut back.");
   prm.declare_entry("Line search steps", "4", Integer(0, 20),
                     "Halvings of a Newton correction that increases the residual.");
+  prm.declare_entry("Stall iterations", "0", Integer(0, 1000),
+                    "Newton gives up on a step when this many iterations in a row have not lowered "
+                    "the smallest residual so far, and the step is cut back as after the iteration "
+                    "ceiling (near a limit load the residual of a step that will not converge "
+                    "cycles instead of falling; see fe_app/README.md). 0: only the ceiling.");
   prm.declare_entry("Minimum step fraction", "1e-3", Double(1e-9, 1),
                     "A stage's step is halved on failure down to this fraction of its first step; "
                     "below it the stage has found no equilibrium.");
@@ -351,6 +356,7 @@ void SolverParameters::parse(ParameterHandler &prm)
   residual_tolerance = prm.get_double("Residual tolerance");
   maximum_iterations = prm.get_integer("Maximum iterations");
   line_search_steps = prm.get_integer("Line search steps");
+  stall_iterations = prm.get_integer("Stall iterations");
   minimum_step_fraction = prm.get_double("Minimum step fraction");
   linear_solver = prm.get("Linear solver");
   direct_solver_ranks = prm.get_integer("Direct solver ranks");

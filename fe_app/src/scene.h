@@ -135,6 +135,9 @@ struct SolverParameters
   double residual_tolerance = 1e-8;  ///< ‖R‖ relative to the full gravity load
   unsigned int maximum_iterations = 30;
   unsigned int line_search_steps = 4;
+  /// Newton gives up on a step when this many iterations in a row have not lowered the smallest
+  /// residual so far (0: only the iteration ceiling stops it).
+  unsigned int stall_iterations = 0;
   double minimum_step_fraction = 1e-3;  ///< of the stage's first step
   std::string linear_solver = "auto";   ///< "direct", "gmres-amg" or "auto"
   unsigned int direct_solver_ranks = 0; ///< MUMPS runs on this many ranks (0: all)

@@ -9,7 +9,9 @@
 
 #include <deal.II/base/conditional_ostream.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -61,6 +63,38 @@ private:
   std::vector<std::pair<ErosionRecord, std::optional<double>>> rows_;
 };
 
+/// p4est shares the cells evenly between the ranks; this shares the work instead. A cell weighs
+/// its quadrature points' assembly plus their laws' updates (MaterialLaw::relative_update_cost):
+/// a Chang–Hicher cell weighs 13 elastic ones, so a zone of it in an elastic domain is not left
+/// to one rank. Returns each rank's cells and weight (summary.json: partition).
+template <int dim>
+nlohmann::json balance_partition(const Scene &scene, const MaterialSet &materials,
+                                 dealii::parallel::distributed::Triangulation<dim> &triangulation)
+{
+  const double points = std::pow(scene.element_degree + 1, dim);
+  const auto weight = [&materials, points](const typename dealii::Triangulation<dim>::cell_iterator &cell) {
+    return static_cast<unsigned int>(
+      std::lround(points * (1 + materials.law(cell->material_id()).relative_update_cost())));
+  };
+  const MPI_Comm communicator = triangulation.get_communicator();
+  if (dealii::Utilities::MPI::n_mpi_processes(communicator) > 1)
+  {
+    triangulation.signals.weight.connect(
+      [weight](const typename dealii::Triangulation<dim>::cell_iterator &cell,
+               const typename dealii::Triangulation<dim>::CellStatus) { return weight(cell); });
+    triangulation.repartition();
+  }
+  unsigned long cells = 0, work = 0;
+  for (const auto &cell : triangulation.active_cell_iterators())
+    if (cell->is_locally_owned())
+    {
+      ++cells;
+      work += weight(cell);
+    }
+  return {{"cells_per_rank", dealii::Utilities::MPI::all_gather(communicator, cells)},
+          {"weight_per_rank", dealii::Utilities::MPI::all_gather(communicator, work)}};
+}
+
 template <int dim>
 nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_Comm communicator)
 {
@@ -78,6 +112,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
     if (!materials.has(id))
       throw SceneError(scene.file + ": Materials/Cards: no card for material id " + std::to_string(id) +
                        " of the mesh");
+  const nlohmann::json partition = balance_partition(scene, materials, triangulation);
   Equilibrium<dim> equilibrium(scene, triangulation, materials, pore_pressure);
   if (eroded_fraction.active())
   {
@@ -106,6 +141,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   summary["dofs"] = equilibrium.n_dofs();
   summary["element_degree"] = scene.element_degree;
   summary["ranks"] = dealii::Utilities::MPI::n_mpi_processes(communicator);
+  summary["partition"] = partition;
   summary["fos_initial"] = nullptr;
   summary["fos_at"] = nlohmann::json::array();
   summary["failed"] = false;
@@ -121,13 +157,15 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   StabilityTable stability;
 
   // A strength reduction of the current state: logged, summarised, its mechanism kept.
-  const auto factor_of_safety = [&](double time, double fe_max, const std::string &label) {
+  const auto factor_of_safety = [&](double time, double fe_max, const std::string &label,
+                                    std::optional<double> first_increment = std::nullopt) {
     log << "Stage: strength reduction (" << label << "; "
         << (rebuilds_for_strength_reduction(scene, equilibrium) ? "each trial rebuilt from the initial state"
                                                                 : "F ramped from the current state")
         << ")" << std::endl;
     const StrengthReductionResult reduction = reduce_strength(
-      scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time);
+      scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time,
+      first_increment);
     const double fos = reduction.factor_of_safety();
     log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
@@ -203,7 +241,10 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         std::optional<double> fos;
         if (scene.strength_reduction.enabled)
         {
-          fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
+          // The question here is whether FoS <= Failure factor of safety: the first trial asks it.
+          fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure",
+                                 std::max(scene.erosion.failure_factor_of_safety - 1,
+                                          2 * scene.strength_reduction.tolerance));
           summary["fos_before_failure"] = *fos;
           stability.set_factor_of_safety(*fos);
         }
@@ -241,11 +282,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   }
 
   if (root && eroded_fraction.active())
-  {
     write_file_atomically(output_directory + "/stability.csv", stability.text());
-    if (scene.output.mechanism_picture)
-      draw_stability(output_directory);
-  }
   Timings timings = equilibrium.timings();
   summary["newton_iterations_total"] = equilibrium.newton_iterations_total();
   summary["linear_solver"] = equilibrium.linear_solver();
@@ -254,7 +291,12 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   summary["timings"] = {{"material_updates", timings.material_updates}, {"assembly", timings.assembly},
                         {"linear_solve", timings.linear_solve}, {"output", timings.output}};
   if (root)
+  {
     write_file_atomically(output_directory + "/summary.json", summary.dump(2) + "\n");
+    // Drawn last: its title is the verdict of summary.json.
+    if (eroded_fraction.active() && scene.output.mechanism_picture)
+      draw_stability(output_directory);
+  }
   return summary;
 }
 }  // namespace

@@ -199,7 +199,7 @@ bool rebuilds_for_strength_reduction(const Scene &scene, const Equilibrium<dim> 
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log, const ErodedFractionField<dim> *field,
-                                        double time)
+                                        double time, std::optional<double> first_increment)
 {
   const StrengthReductionParameters &parameters = scene.strength_reduction;
   const bool rebuild = rebuilds_for_strength_reduction(scene, equilibrium);
@@ -208,7 +208,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
   equilibrium.remember_reference();
   const dealii::Tensor<1, dim> reference_monitor = equilibrium.monitor_displacement();
   const double runaway = gravity_motion > 0 ? parameters.runaway_ratio * gravity_motion : 0.0;
-  double increment = parameters.first_increment;
+  double increment = first_increment.value_or(parameters.first_increment);
   double next = 1 + increment;
 
   while (!result.upper || *result.upper - result.lower > 2 * parameters.tolerance)
@@ -343,9 +343,9 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
 template std::optional<dealii::Tensor<1, 2>> apply_gravity(const Scene &, Equilibrium<2> &, dealii::ConditionalOStream &);
 template std::optional<dealii::Tensor<1, 3>> apply_gravity(const Scene &, Equilibrium<3> &, dealii::ConditionalOStream &);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<2> &, double, dealii::ConditionalOStream &,
-                                                 const ErodedFractionField<2> *, double);
+                                                 const ErodedFractionField<2> *, double, std::optional<double>);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<3> &, double, dealii::ConditionalOStream &,
-                                                 const ErodedFractionField<3> *, double);
+                                                 const ErodedFractionField<3> *, double, std::optional<double>);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<2> &);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<3> &);
 template ErosionResult erode(const Scene &, Equilibrium<2> &, const ErodedFractionField<2> &, dealii::ConditionalOStream &,

@@ -68,11 +68,13 @@ struct StrengthReductionResult
 /// at `time` of `field` (none: after gravity). Each trial either ramps F from the current state
 /// or rebuilds the state with the reduced strengths (Strength reduction/Path). The states and
 /// displacements are returned to where they were before. `gravity_motion` is the monitor's
-/// displacement under gravity, the scale of the runaway criterion of ramped trials.
+/// displacement under gravity, the scale of the runaway criterion of ramped trials. The first
+/// trial is 1 + `first_increment` (none: the scene's `First increment`).
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log,
-                                        const ErodedFractionField<dim> *field = nullptr, double time = 0);
+                                        const ErodedFractionField<dim> *field = nullptr, double time = 0,
+                                        std::optional<double> first_increment = std::nullopt);
 /// Whether the scene's strength reduction rebuilds each trial's state (the path "rebuilt", or
 /// "auto" with a law that hardens to an asymptote).
 template <int dim>

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <unistd.h>
 
@@ -119,20 +121,23 @@ TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
   }
 }
 
+const std::string mpirun = "OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np ";
+
+nlohmann::json read_summary(const std::string &path)
+{
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
 /// Runs a scene on 1 and on 2 MPI ranks into FOLDER/one and FOLDER/two; their summaries.
 std::pair<nlohmann::json, nlohmann::json> run_on_one_and_two_ranks(const std::string &scene, const std::string &folder)
 {
-  const std::string mpirun = "OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np ";
-  const auto read = [](const std::string &path) {
-    std::ifstream in(path);
-    return nlohmann::json::parse(in);
-  };
   for (const std::string ranks : {"1", "2"})
   {
     const CommandResult result = run(scene + " --output " + folder + (ranks == "1" ? "/one" : "/two"), mpirun + ranks + " ");
     EXPECT_EQ(result.status, 0) << result.output;
   }
-  return {read(folder + "/one/summary.json"), read(folder + "/two/summary.json")};
+  return {read_summary(folder + "/one/summary.json"), read_summary(folder + "/two/summary.json")};
 }
 
 TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
@@ -142,6 +147,23 @@ TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
   EXPECT_EQ(b["ranks"], 2);
   EXPECT_NEAR(a["fos_initial"].get<double>(), b["fos_initial"].get<double>(), 0.005);
   EXPECT_TRUE(std::filesystem::exists(folder + "/two/solution-0000.0001.vtu"));
+}
+
+TEST(CommandLine, TwoRanksShareTheLawsWorkNotTheCells)
+{
+  // The default dike under gravity: 208 Chang–Hicher fill cells (9 points, each weighing 1 + 12)
+  // and 244 elastic foundation cells (9 points weighing 1).
+  const std::string folder = fresh_folder("partition");
+  const CommandResult result =
+    run(SUFFUSION_TEST_SCENES "/dike_gravity.prm --output " + folder, mpirun + "2 ");
+  ASSERT_EQ(result.status, 0) << result.output;
+  const nlohmann::json summary = read_summary(folder + "/summary.json");
+  const std::vector<double> weights = summary["partition"]["weight_per_rank"],
+                            cells = summary["partition"]["cells_per_rank"];
+  ASSERT_EQ(weights.size(), 2u);
+  EXPECT_EQ(cells[0] + cells[1], 452);
+  EXPECT_EQ(weights[0] + weights[1], 208 * 9 * 13 + 244 * 9);
+  EXPECT_LT(std::max(weights[0], weights[1]) / std::min(weights[0], weights[1]), 1.05);
 }
 
 TEST(CommandLine, OneAndTwoRanksStopTheErosionAtTheSameErodedFraction)

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -93,6 +94,31 @@ TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
   EXPECT_LT(result.value, 1.45);
   EXPECT_LT(result.failed_at - result.value, 0.005);
   EXPECT_LT(seconds, 60);
+}
+
+TEST(Newton, GivesUpOnAStalledStepAfterTheStallIterations)
+{
+  // F = 1.8 lies far above the slope's factor of safety: no equilibrium, Newton cannot converge.
+  LoadedSlope slope("griffiths_lane_coarse.prm");
+  ASSERT_TRUE(slope.gravity);
+  const MaterialSet reduced = slope.materials.with_strength_reduced(1.8);
+  const StepOutcome ceiling = slope.equilibrium->solve_step({1.0, &reduced});
+  ASSERT_FALSE(ceiling.converged);
+  EXPECT_EQ(ceiling.reason, "no convergence in 30 iterations");
+
+  slope.scene.solver.stall_iterations = 4;
+  const StepOutcome stalled = slope.equilibrium->solve_step({1.0, &reduced});
+  EXPECT_FALSE(stalled.converged);
+  EXPECT_EQ(stalled.reason, "no progress in 4 iterations");
+  ASSERT_GE(stalled.residuals.size(), 5u);
+  // The same iterates as without the detector, up to where it stopped: the last four did not
+  // go below the smallest residual before them.
+  const std::vector<double> &residuals = stalled.residuals;
+  for (std::size_t k = 0; k < residuals.size(); ++k)
+    EXPECT_EQ(residuals[k], ceiling.residuals[k]) << "iterate " << k;
+  const double best_before = *std::min_element(residuals.begin(), residuals.end() - 4);
+  EXPECT_GE(*std::min_element(residuals.end() - 4, residuals.end()), best_before);
+  EXPECT_LT(stalled.iterations, ceiling.iterations);
 }
 
 TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSafety)

@@ -89,6 +89,11 @@ public:
   /// reduced asymptote), and strength reduction must rebuild the state with the reduced law
   /// instead of continuing from it.
   virtual bool hardens_to_asymptote() const { return false; }
+
+  /// What one update with its tangent costs, in units of a finite-element code's assembly work
+  /// for one quadrature point (0: negligible). A parallel code balances its partition by it: the
+  /// cells of an expensive law must not all land on one rank.
+  virtual double relative_update_cost() const { return 0.0; }
 };
 
 /// The law a card describes. Throws CardError if its parameters cannot make one.
