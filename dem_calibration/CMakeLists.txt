@@ -20,7 +20,7 @@ add_library(suffusion_dem STATIC
   dem/src/extraction.cpp)
 add_library(suffusion::dem ALIAS suffusion_dem)
 target_include_directories(suffusion_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/dem/include)
-target_link_libraries(suffusion_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(suffusion_dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX suffusion::tools)
 target_compile_options(suffusion_dem PRIVATE $<$<CONFIG:Release>:-O3>)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)

@@ -1,3 +1,15 @@
+# What every executable shares, with no dependency at all (the DEM and the FE application link it
+# too): number reading and engineering notation, physical ranges for options and card keys, files
+# written atomically, and the interruption handlers that keep them complete or absent.
+add_library(suffusion_tools STATIC
+  src/tools/number_text.cpp
+  src/tools/physical_range.cpp
+  src/tools/atomic_file.cpp
+  src/tools/interruption.cpp
+)
+add_library(suffusion::tools ALIAS suffusion_tools)
+target_include_directories(suffusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+
 # The erosion-aware Chang–Hicher law and the laws behind the MaterialLaw interface (linear
 # elastic, Mohr–Coulomb): Eigen and nlohmann-json only, no deal.II.
 add_library(suffusion_material
@@ -12,7 +24,7 @@ add_library(suffusion_material
 )
 add_library(suffusion::material ALIAS suffusion_material)
 target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen suffusion::tools PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(suffusion_material PUBLIC SUFFUSION_VERSION="${SUFFUSION_VERSION}")
 # The per-plane loops of the integration are vectorised by the compiler only if a square root
 # need not set errno and a division that a select avoids may be evaluated anyway. Neither

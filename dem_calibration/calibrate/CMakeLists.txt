@@ -9,8 +9,7 @@ add_library(suffusion_calibration STATIC
   fit_problem.cpp
   report_writer.cpp)
 add_library(suffusion::calibration ALIAS suffusion_calibration)
-target_include_directories(suffusion_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-                                                        ${CMAKE_CURRENT_SOURCE_DIR}/../tools)
+target_include_directories(suffusion_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(suffusion_calibration PUBLIC suffusion_point_driver nlohmann_json::nlohmann_json
                                                    Ceres::ceres)
 target_compile_definitions(suffusion_calibration PRIVATE SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

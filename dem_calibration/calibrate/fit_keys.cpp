@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "input_error.hpp"
-#include "parse_number.hpp"
+#include "suffusion/tools/number_text.hpp"
 
 namespace suffusion::calibration {
 namespace {
@@ -104,8 +104,8 @@ std::vector<FittedKey> select_fitted_keys(const std::vector<std::string>& fit, c
         std::find_if(selected.begin(), selected.end(), [&](const FittedKey& k) { return k.name == name; });
     if (key == selected.end()) throw InputError("--bound: key '" + name + "' is not fitted");
     const auto colon = range.find(':');
-    if (colon == std::string::npos || !parse_number(range.substr(0, colon), key->lower) ||
-        !parse_number(range.substr(colon + 1), key->upper) || !(key->lower < key->upper))
+    if (colon == std::string::npos || !tools::parse_finite_number(range.substr(0, colon), key->lower) ||
+        !tools::parse_finite_number(range.substr(colon + 1), key->upper) || !(key->lower < key->upper))
       throw InputError("--bound '" + entry + "': expected KEY=LOW:HIGH with LOW < HIGH");
   }
   for (const FittedKey& key : selected) {
@@ -140,7 +140,7 @@ ChangHicherParameters apply_fixed_keys(const ChangHicherParameters& start, const
     double value = 0;
     if (card[name].is_string())
       card[name] = text;
-    else if (parse_number(text, value))
+    else if (tools::parse_finite_number(text, value))
       card[name] = value;
     else
       throw InputError("--fix: key '" + name + "': '" + text + "' is not a finite number");

@@ -7,15 +7,20 @@
 #include <string>
 #include <vector>
 
-#include "atomic_file.hpp"
 #include "fit_problem.hpp"
 #include "input_error.hpp"
 #include "report_writer.hpp"
 #include "suffusion/material/card.hpp"
+#include "suffusion/tools/atomic_file.hpp"
+#include "suffusion/tools/command_line_error.hpp"
+#include "suffusion/tools/interruption.hpp"
+#include "suffusion/tools/numeric_option.hpp"
 #include "triaxial_curve.hpp"
 
 namespace calibration = suffusion::calibration;
 namespace material = suffusion::material;
+using suffusion::tools::closed;
+using suffusion::tools::numeric_option;
 
 namespace {
 
@@ -29,6 +34,7 @@ void require_directory_of(const std::string& path, const std::string& option) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  suffusion::tools::exit_cleanly_on_interruption();
   CLI::App app{"suffusion-calibrate: fits the Chang-Hicher card to drained triaxial curves (CSV with columns "
                "eps_axial, eps_vol, p, q; compression positive, Pa)"};
   app.set_version_flag("--version", std::string("suffusion-calibrate ") + SUFFUSION_VERSION);
@@ -53,47 +59,44 @@ int main(int argc, char** argv) {
   app.add_option("--fix", fixes, "KEY=VALUE set in the start card and not fitted (repeatable)");
   app.add_option("--bound", bounds, "KEY=LOW:HIGH for a fitted key (repeatable)");
   app.add_option("--confining", test_options.confining, "confining stress per test [Pa] (default: from the data)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(numeric_option(closed(100, 100e6, "Pa")));
   app.add_option("--e0", test_options.void_ratio,
                  "initial void ratio per test (default: column e or porosity, else the start card's e0)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(numeric_option(closed(0.1, 5)));
   app.add_option("--points", test_options.points, "points per curve in the fit")
       ->capture_default_str()
-      ->check(CLI::Range(3, 100000));
+      ->check(numeric_option(closed(3, 100e3)));
   app.add_option("--grading-cube-ratio", test_options.grading_cube_ratio,
                  "mean d^3 / (mean d)^3 of the grains, for N l^3/V from coordination and porosity (1.25: the DEM's "
                  "default grading, uniform in diameter with d_max/d_min = 3)")
       ->capture_default_str()
-      ->check(CLI::Range(1.0, 100.0));
+      ->check(numeric_option(closed(1, 100)));
   app.add_option("--step-strain", settings.step_strain, "axial strain per law step")
       ->capture_default_str()
-      ->check(CLI::Range(1e-7, 0.1));
+      ->check(numeric_option(closed(1e-7, 0.1)));
   app.add_option("--tol", settings.tolerance, "the law's relative stress error per step (0: the card's)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.1));
+      ->check(numeric_option(closed(0, 0.1)));
   app.add_option("--volumetric-weight", settings.volumetric_weight, "weight of the eps_vol residuals against eta's")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
-  app.add_option("--max-iterations", settings.max_iterations)->capture_default_str()->check(CLI::Range(1, 100000));
+      ->check(numeric_option(closed(0, 1e6)));
+  app.add_option("--max-iterations", settings.max_iterations)->capture_default_str()->check(numeric_option(closed(1, 100e3)));
   app.add_option("--threads", settings.threads, "tests evaluated in parallel")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1024));
+      ->check(numeric_option(closed(1, 1024)));
   app.add_flag("--progress", settings.progress, "one line per iteration on stderr");
   app.add_flag("--no-figure", no_figure, "do not draw fit.png in the report directory");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
+    return suffusion::tools::command_line_exit(app, error, "suffusion-calibrate");
   }
 
   try {
     std::string command = "suffusion-calibrate";
     for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
-    // The report directory first: the card may be written into it.
-    if (!report_directory.empty()) std::filesystem::create_directories(report_directory);
-    require_directory_of(out_path, "--out");
-
     material::ChangHicherParameters start;
     if (!start_path.empty()) {
       const material::MaterialCard card = material::read_card(start_path);
@@ -120,11 +123,15 @@ int main(int argc, char** argv) {
     for (const std::string& file : triaxial_files) curves.push_back(calibration::read_triaxial_curve(file));
     const calibration::FitProblem problem(calibration::make_calibration_tests(curves, test_options, start.e0), keys,
                                           tied, start, settings);
+    // Only once every input is read, so that a refused input leaves nothing behind; the report
+    // directory before the card's, which may lie in it; both before the fit spends its time.
+    if (!report_directory.empty()) std::filesystem::create_directories(report_directory);
+    require_directory_of(out_path, "--out");
     const calibration::FitResult result = problem.solve();
     if (result.optimizer_failed)
       throw std::runtime_error("the optimizer failed: " + result.termination);
 
-    suffusion::dem::tools::write_json(out_path, material::to_json(result.card));
+    suffusion::tools::write_file_atomically(out_path, material::to_json(result.card).dump(2) + "\n");
     if (!report_directory.empty()) {
       calibration::write_report(report_directory, problem, result, command);
       if (!no_figure) calibration::draw_fit(report_directory);

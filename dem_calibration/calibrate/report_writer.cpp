@@ -5,7 +5,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "atomic_file.hpp"
+#include "suffusion/tools/atomic_file.hpp"
 
 namespace suffusion::calibration {
 namespace {
@@ -88,8 +88,9 @@ nlohmann::json report_json(const FitProblem& problem, const FitResult& result, c
 
 void write_report(const std::string& directory, const FitProblem& problem, const FitResult& result,
                   const std::string& command) {
-  dem::tools::write_json(directory + "/report.json", report_json(problem, result, command));
-  dem::tools::AtomicFile curves(directory + "/curves.csv");
+  suffusion::tools::write_file_atomically(directory + "/report.json",
+                                          report_json(problem, result, command).dump(2) + "\n");
+  suffusion::tools::AtomicFile curves(directory + "/curves.csv");
   auto& out = curves.stream();
   out << std::setprecision(10) << "test,file,confining,eps_axial,eta_data,eta_fit,eps_vol_data,eps_vol_fit\n";
   for (std::size_t t = 0; t < problem.tests().size(); ++t) {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "input_error.hpp"
-#include "parse_number.hpp"
+#include "suffusion/tools/number_text.hpp"
 
 namespace suffusion::calibration {
 namespace {
@@ -62,7 +62,7 @@ TriaxialCurve read_triaxial_curve(const std::string& path) {
     double values[4];
     for (int k = 0; k < 4; ++k) {
       const std::size_t index = column[required[k]];
-      if (index >= cells.size() || !parse_number(cells[index], values[k]))
+      if (index >= cells.size() || !tools::parse_finite_number(cells[index], values[k]))
         throw InputError(path + ": line " + std::to_string(number) + ", column '" + required[k] +
                          "': not a finite number");
     }
@@ -70,7 +70,7 @@ TriaxialCurve read_triaxial_curve(const std::string& path) {
       for (const char* name : state_columns) {
         double value = 0;
         const auto it = column.find(name);
-        if (it != column.end() && it->second < cells.size() && parse_number(cells[it->second], value))
+        if (it != column.end() && it->second < cells.size() && tools::parse_finite_number(cells[it->second], value))
           first_row_state[name] = value;
       }
     if (!curve.eps_axial.empty() && std::abs(values[0]) == std::abs(curve.eps_axial.back())) continue;

@@ -1,12 +1,12 @@
 #pragma once
-// Output files of suffusion-dem: written to PATH.part and renamed when complete, never with NaN.
+// Output files of suffusion-dem: written to PATH.partial and renamed when complete, never with NaN.
 #include <cmath>
 #include <iomanip>
 #include <stdexcept>
 #include <string>
 
-#include "atomic_file.hpp"
 #include "suffusion/dem/measures.hpp"
+#include "suffusion/tools/atomic_file.hpp"
 
 namespace suffusion::dem::tools {
 
@@ -41,7 +41,7 @@ class TimeSeries {
   std::size_t rows() const { return rows_; }
 
  private:
-  AtomicFile file_;
+  suffusion::tools::AtomicFile file_;
   std::size_t rows_ = 0;
 };
 

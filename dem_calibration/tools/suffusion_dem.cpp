@@ -11,14 +11,22 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
 #include <omp.h>
 
 #include "output_files.hpp"
 #include "suffusion/dem/dem.hpp"
+#include "suffusion/tools/interruption.hpp"
+#include "suffusion/tools/numeric_option.hpp"
 
 namespace dem = suffusion::dem;
 using dem::tools::TimeSeries;
 using nlohmann::json;
+using suffusion::tools::closed;
+using suffusion::tools::numeric_option;
+using suffusion::tools::open;
+using suffusion::tools::open_high;
+using suffusion::tools::open_low;
 
 namespace {
 
@@ -36,7 +44,7 @@ struct Common {
 
 void add_common(CLI::App* app, Common& c) {
   app->add_option("--threads", c.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(numeric_option(closed(1, 1024)));
   app->add_option("--vtk", c.vtk_directory, "directory for VTK particle snapshots (.vtu)");
   app->add_flag("--progress", c.progress, "progress line on stderr (default: on when stderr is a terminal)");
   app->add_flag("--no-progress", c.no_progress, "no progress line");
@@ -205,7 +213,7 @@ int run_pack(const PackOptions& o, const Common& c) {
     j["stabilisation_steps"] = r.stabilisation_steps;
     j["compaction_friction_deg"] = o.compaction_friction;
     j["mean_diameter"] = 2.0 * scene.particles.mean_radius();
-    dem::tools::write_json(c.summary, j);
+    suffusion::tools::write_file_atomically(c.summary, j.dump(2) + "\n");
   }
   std::fprintf(stderr, "pack: %zu spheres, porosity %.4f, coordination %.3f, p %.4g Pa, %s\n",
                scene.particles.size(), m.porosity, m.coordination, m.p, r.converged ? "stable" : "NOT converged");
@@ -278,7 +286,7 @@ int run_triaxial(const TriaxialOptions& o, const Common& c) {
     j["strain_rate"] = r.strain_rate;
     j["inertial_number"] = r.inertial_number;
     j["p3"] = o.p3;
-    dem::tools::write_json(c.summary, j);
+    suffusion::tools::write_file_atomically(c.summary, j.dump(2) + "\n");
   }
   return 0;
 }
@@ -305,7 +313,6 @@ int run_erode(const ErodeOptions& o, const Common& c) {
   check_output(o.removed, "--removed");
   if (o.criterion != "size" && o.criterion != "size-load")
     throw UsageError("--criterion " + o.criterion + ": must be 'size' or 'size-load'");
-  if (!(o.eta >= 0.0 && o.eta < 3.0)) throw UsageError("--eta: must be in [0, 3)");
   dem::Scene scene = load_pack(o.in);
   const auto t0 = std::chrono::steady_clock::now();
   const double particle_steps0 = scene.particle_steps;
@@ -315,7 +322,7 @@ int run_erode(const ErodeOptions& o, const Common& c) {
   double p3 = o.p3;
   if (p3 <= 0.0) p3 = scene.walls.wall[0].target_stress > 0 ? scene.walls.wall[0].target_stress : initial.p;
   TimeSeries series(o.out);
-  std::optional<dem::tools::AtomicFile> removed;
+  std::optional<suffusion::tools::AtomicFile> removed;
   if (!o.removed.empty()) {
     removed.emplace(o.removed);
     removed->stream() << "identifier,radius,mp_normalised,fe\n" << std::setprecision(10);
@@ -366,7 +373,7 @@ int run_erode(const ErodeOptions& o, const Common& c) {
     j["removed_floating"] = r.removed_floating;
     j["p3"] = p3;
     j["batch_fe"] = o.batch_fe;
-    dem::tools::write_json(c.summary, j);
+    suffusion::tools::write_file_atomically(c.summary, j.dump(2) + "\n");
   }
   return 0;
 }
@@ -374,6 +381,7 @@ int run_erode(const ErodeOptions& o, const Common& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  suffusion::tools::exit_cleanly_on_interruption();
   CLI::App app{"suffusion-dem: compact DEM for the seed's triaxial and particle-extraction experiments"};
   app.set_version_flag("--version", std::string("suffusion-dem ") + SUFFUSION_VERSION);
   app.require_subcommand(1);
@@ -383,62 +391,68 @@ int main(int argc, char** argv) {
   ErodeOptions ero;
 
   CLI::App* p = app.add_subcommand("pack", "generate and compact a sample (radius expansion), write a checkpoint");
-  p->add_option("--n", pack.n, "number of spheres")->required()->check(CLI::Range(std::size_t{2}, std::size_t{50000000}));
-  p->add_option("--p0", pack.p0, "isotropic stress (Pa)")->capture_default_str()->check(CLI::PositiveNumber);
-  p->add_option("--seed", pack.seed, "random seed")->capture_default_str();
+  p->add_option("--n", pack.n, "number of spheres")->required()->check(numeric_option(closed(2, 50e6)));
+  p->add_option("--p0", pack.p0, "isotropic stress (Pa)")->capture_default_str()->check(numeric_option(closed(100, 100e6, "Pa")));
+  p->add_option("--seed", pack.seed, "random seed")->capture_default_str()->check(numeric_option(closed(0, 1e18)));
   p->add_option("--out", pack.out, "checkpoint file to write")->required();
   p->add_option("--compaction-friction", pack.compaction_friction, "friction angle during compaction (deg)")->capture_default_str()
-      ->check(CLI::Range(0.0, 89.0));
-  p->add_option("--friction", pack.friction, "testing friction angle (deg)")->capture_default_str()->check(CLI::Range(0.0, 89.0));
-  p->add_option("--d-min", pack.d_min, "smallest diameter (m), uniform-in-diameter grading")->capture_default_str();
-  p->add_option("--d-max", pack.d_max, "largest diameter (m)")->capture_default_str();
-  p->add_option("--radius-mean", pack.radius_mean, "Yade-like grading: radius uniform in mean*(1 +- spread)");
-  p->add_option("--radius-spread", pack.radius_spread, "spread of --radius-mean")->capture_default_str();
+      ->check(numeric_option(closed(0, 89, "deg")));
+  p->add_option("--friction", pack.friction, "testing friction angle (deg)")->capture_default_str()->check(numeric_option(closed(0, 89, "deg")));
+  p->add_option("--d-min", pack.d_min, "smallest diameter (m), uniform-in-diameter grading")->capture_default_str()
+      ->check(numeric_option(closed(1e-6, 1, "m")));
+  p->add_option("--d-max", pack.d_max, "largest diameter (m)")->capture_default_str()->check(numeric_option(closed(1e-6, 1, "m")));
+  p->add_option("--radius-mean", pack.radius_mean, "Yade-like grading: radius uniform in mean*(1 +- spread) (0: the diameter grading)")
+      ->check(numeric_option(closed(0, 0.5, "m")));
+  p->add_option("--radius-spread", pack.radius_spread, "spread of --radius-mean")->capture_default_str()->check(numeric_option(open(0, 1)));
   p->add_option("--grading", pack.grading_file, "grading CSV: diameter,percent_passing")->check(CLI::ExistingFile);
-  p->add_option("--density", pack.density, "solid density (kg/m3)")->capture_default_str()->check(CLI::PositiveNumber);
-  p->add_option("--kn-over-d", pack.stiffness, "k_n / D (Pa)")->capture_default_str()->check(CLI::PositiveNumber);
-  p->add_option("--kt-over-kn", pack.stiffness_ratio, "k_t / k_n")->capture_default_str()->check(CLI::Range(0.0, 10.0));
-  p->add_option("--damping", pack.damping, "Cundall local damping")->capture_default_str()->check(CLI::Range(0.0, 0.99));
-  p->add_option("--dt-fraction", pack.dt_fraction, "time step / sqrt(m_min/k_max)")->capture_default_str()->check(CLI::Range(0.01, 1.0));
+  p->add_option("--density", pack.density, "solid density (kg/m3)")->capture_default_str()
+      ->check(numeric_option(closed(100, 30e3, "kg/m3")));
+  p->add_option("--kn-over-d", pack.stiffness, "k_n / D (Pa)")->capture_default_str()->check(numeric_option(closed(100e3, 100e9, "Pa")));
+  p->add_option("--kt-over-kn", pack.stiffness_ratio, "k_t / k_n")->capture_default_str()->check(numeric_option(closed(0, 10)));
+  p->add_option("--damping", pack.damping, "Cundall local damping (> 0: an undamped packing never comes to rest)")
+      ->capture_default_str()
+      ->check(numeric_option(open_low(0, 0.99)));
+  p->add_option("--dt-fraction", pack.dt_fraction, "time step / sqrt(m_min/k_max)")->capture_default_str()->check(numeric_option(closed(0.01, 1)));
   p->add_option("--unbalanced", pack.unbalanced, "equilibrium threshold on the unbalanced force ratio")->capture_default_str()
-      ->check(CLI::Range(1e-6, 1.0));
+      ->check(numeric_option(closed(1e-6, 1)));
   p->add_option("--csv", pack.csv, "time series of the compaction (optional)");
   add_common(p, common);
 
   CLI::App* t = app.add_subcommand("triaxial", "drained triaxial compression (axial z, servo lateral walls)");
   t->add_option("--in", tri.in, "packing checkpoint")->required();
-  t->add_option("--p3", tri.p3, "confining stress (Pa)")->capture_default_str()->check(CLI::PositiveNumber);
-  t->add_option("--axial-strain", tri.axial_strain, "final axial strain")->capture_default_str()->check(CLI::Range(1e-6, 0.9));
+  t->add_option("--p3", tri.p3, "confining stress (Pa)")->capture_default_str()->check(numeric_option(closed(100, 100e6, "Pa")));
+  t->add_option("--axial-strain", tri.axial_strain, "final axial strain")->capture_default_str()->check(numeric_option(closed(1e-6, 0.9)));
   t->add_option("--out", tri.out, "time series CSV")->required();
   t->add_option("--inertial-number", tri.inertial, "inertial number setting the strain rate")->capture_default_str()
-      ->check(CLI::Range(1e-7, 1.0));
+      ->check(numeric_option(closed(1e-7, 1)));
   t->add_option("--strain-rate", tri.strain_rate, "axial strain rate (1/s), overrides --inertial-number")
-      ->check(CLI::NonNegativeNumber);
-  t->add_option("--record", tri.record, "axial strain between records")->capture_default_str()->check(CLI::PositiveNumber);
-  t->add_option("--damping", tri.damping, "override the checkpoint's local damping")->check(CLI::Range(0.0, 0.99));
+      ->check(numeric_option(closed(0, 1e3, "1/s")));
+  t->add_option("--record", tri.record, "axial strain between records")->capture_default_str()->check(numeric_option(open_low(0, 0.9)));
+  t->add_option("--damping", tri.damping, "override the checkpoint's local damping")->check(numeric_option(closed(0, 0.99)));
   t->add_option("--save", tri.save, "checkpoint of the final state");
   add_common(t, common);
 
   CLI::App* e = app.add_subcommand("erode", "particle extraction at constant stress from a given eta");
   e->add_option("--in", ero.in, "packing checkpoint (isotropic state)")->required();
-  e->add_option("--eta", ero.eta, "stress ratio q/p reached by triaxial loading before extraction")->required();
+  e->add_option("--eta", ero.eta, "stress ratio q/p reached by triaxial loading before extraction")->required()
+      ->check(numeric_option(open_high(0, 3)));
   e->add_option("--criterion", ero.criterion, "size | size-load")->required();
-  e->add_option("--fe-max", ero.fe_max, "extracted mass fraction to stop at")->capture_default_str()->check(CLI::Range(1e-6, 0.5));
+  e->add_option("--fe-max", ero.fe_max, "extracted mass fraction to stop at")->capture_default_str()->check(numeric_option(closed(1e-6, 0.5)));
   e->add_option("--out", ero.out, "time series CSV")->required();
   e->add_option("--p3", ero.p3, "confining stress (Pa); default: the checkpoint's servo target")
-      ->check(CLI::PositiveNumber);
+      ->check(numeric_option(closed(100, 100e6, "Pa")));
   e->add_option("--inertial-number", ero.inertial, "inertial number of the loading to eta")->capture_default_str()
-      ->check(CLI::Range(1e-7, 1.0));
+      ->check(numeric_option(closed(1e-7, 1)));
   e->add_option("--batch-fe", ero.batch_fe, "mass fraction removed per equilibrium (0: one at a time)")->capture_default_str()
-      ->check(CLI::Range(0.0, 0.5));
+      ->check(numeric_option(closed(0, 0.5)));
   e->add_option("--budget", ero.budget, "steps allowed to find equilibrium after a removal")->capture_default_str()
-      ->check(CLI::Range(std::uint64_t{100}, std::uint64_t{1000000000}));
+      ->check(numeric_option(closed(100, 1e9)));
   e->add_option("--failure-strain", ero.failure_strain, "axial strain taken as failure")->capture_default_str()
-      ->check(CLI::Range(1e-3, 0.9));
+      ->check(numeric_option(closed(1e-3, 0.9)));
   e->add_option("--continue-axial-strain", ero.continue_strain,
                 "after a stable extraction, continue the triaxial to this axial strain")
-      ->check(CLI::Range(0.0, 0.9));
-  e->add_option("--unbalanced", ero.unbalanced, "equilibrium threshold")->capture_default_str()->check(CLI::Range(1e-6, 1.0));
+      ->check(numeric_option(closed(0, 0.9)));
+  e->add_option("--unbalanced", ero.unbalanced, "equilibrium threshold")->capture_default_str()->check(numeric_option(closed(1e-6, 1)));
   e->add_option("--removed", ero.removed, "CSV of the removed particles (identifier,radius,mp_normalised,fe)");
   e->add_option("--save", ero.save, "checkpoint of the final state");
   add_common(e, common);

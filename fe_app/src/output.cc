@@ -1,5 +1,9 @@
 #include "output.h"
 
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
@@ -12,22 +16,10 @@
 #include <iomanip>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 namespace suffusion::fe
 {
-void write_file_atomically(const std::string &path, const std::string &text)
-{
-  const std::string temporary = path + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    out << text;
-    out.flush();
-    if (!out)
-      throw std::runtime_error("cannot write '" + temporary + "'");
-  }
-  std::filesystem::rename(temporary, path);
-}
-
 namespace
 {
 std::string numbered(const std::string &stem, unsigned int counter, int digits)
@@ -138,11 +130,18 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
 namespace
 {
 /// Runs one of fe_app/scripts with the system Python (Debian's matplotlib); warns if it fails.
+/// posix_spawn, not std::system: system() ignores SIGINT while it waits, so an interruption during
+/// the drawing would be lost.
 bool run_plot_script(const std::string &script, const std::string &input, const std::string &output)
 {
-  const std::string command = "/usr/bin/python3 " SUFFUSION_SOURCE_DIR "/fe_app/scripts/" + script + " '" + input +
-                              "' '" + output + "'";
-  const bool drawn = std::system(command.c_str()) == 0;
+  const std::string python = "/usr/bin/python3", path = SUFFUSION_SOURCE_DIR "/fe_app/scripts/" + script;
+  const std::string command = python + " " + path + " '" + input + "' '" + output + "'";
+  std::vector<char *> arguments = {const_cast<char *>(python.c_str()), const_cast<char *>(path.c_str()),
+                                   const_cast<char *>(input.c_str()), const_cast<char *>(output.c_str()), nullptr};
+  pid_t child = 0;
+  int status = -1;
+  const bool drawn = posix_spawn(&child, python.c_str(), nullptr, nullptr, arguments.data(), environ) == 0 &&
+                     waitpid(child, &status, 0) == child && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (!drawn)
     std::cerr << "warning: " << output << " not drawn (" << command << " failed); " << input << " has the data\n";
   return drawn;

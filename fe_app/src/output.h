@@ -5,6 +5,8 @@
 
 #include "equilibrium.h"
 
+#include "suffusion/tools/atomic_file.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <optional>
@@ -12,8 +14,8 @@
 
 namespace suffusion::fe
 {
-/// Writes `text` to `path` through `path.partial` (rank 0 only calls it).
-void write_file_atomically(const std::string &path, const std::string &text);
+/// Writes `text` to `path` through `path.partial` (rank 0 only calls it, but for the .vtu pieces).
+using suffusion::tools::write_file_atomically;
 
 /// solution-NNNN.pvtu with one .vtu per rank: displacement, effective stress (tension positive, as
 /// in continuum mechanics), p' and q (compression positive, as in soil mechanics), q/p', the

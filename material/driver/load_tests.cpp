@@ -1,5 +1,7 @@
 #include "load_tests.hpp"
 
+#include "suffusion/tools/number_text.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -158,17 +160,8 @@ void path_file(Runner &run, const std::string &file)
     if (fields.size() != 13)
       throw std::invalid_argument(where(0) + "expected 13 fields, got " + std::to_string(fields.size()));
     auto number_at = [&](int column) {
-      std::size_t used = 0;
       double value = 0;
-      try
-      {
-        value = std::stod(fields[column], &used);
-      }
-      catch (const std::exception &)
-      {
-        used = 0;
-      }
-      if (used != fields[column].size() || fields[column].empty() || !std::isfinite(value))
+      if (!suffusion::tools::parse_finite_number(fields[column], value))
         throw std::invalid_argument(where(column) + "'" + fields[column] + "' is not a finite number");
       return value;
     };

@@ -3,51 +3,26 @@
 #include "load_tests.hpp"
 
 #include "suffusion/material/card.hpp"
+#include "suffusion/tools/atomic_file.hpp"
+#include "suffusion/tools/command_line_error.hpp"
+#include "suffusion/tools/interruption.hpp"
+#include "suffusion/tools/numeric_option.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 
 using namespace suffusion::material;
+using suffusion::tools::AtomicFile;
+using suffusion::tools::closed;
+using suffusion::tools::numeric_option;
+using suffusion::tools::open_low;
 
 namespace
 {
-/// Writes through a temporary file renamed at the end, so that no partial file looks complete.
-class AtomicFile
-{
-public:
-  explicit AtomicFile(const std::string &path) : path_(path), temporary_(path + ".partial"), out_(temporary_)
-  {
-    if (!out_)
-      throw std::runtime_error(path + ": cannot write");
-    out_ << std::setprecision(10);
-  }
-  std::ostream &stream() { return out_; }
-  void commit()
-  {
-    out_.close();
-    if (!out_ || std::rename(temporary_.c_str(), path_.c_str()) != 0)
-      throw std::runtime_error(path_ + ": cannot write");
-  }
-  ~AtomicFile()
-  {
-    if (out_.is_open())
-    {
-      out_.close();
-      std::remove(temporary_.c_str());
-    }
-  }
-
-private:
-  std::string path_, temporary_;
-  std::ofstream out_;
-};
-
 /// JSON null where a number is not finite: no NaN is ever written as a result.
 nlohmann::json number_or_null(double value)
 {
@@ -57,6 +32,7 @@ nlohmann::json number_or_null(double value)
 
 int main(int argc, char **argv)
 {
+  suffusion::tools::exit_cleanly_on_interruption();
   CLI::App app{"suffusion-point: drives the erosion-aware Chang-Hicher law at one material point"};
   app.set_version_flag("--version", std::string("suffusion-point ") + SUFFUSION_VERSION);
   std::string card_path, test, out_path, summary_path;
@@ -68,27 +44,26 @@ int main(int argc, char **argv)
     ->required();
   app.add_option("--out", out_path, "CSV time series")->required();
   app.add_option("--summary", summary_path, "summary JSON");
-  app.add_option("--p0", o.p0, "isotropic consolidation stress [Pa]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--p0", o.p0, "isotropic consolidation stress [Pa]")->capture_default_str()->check(numeric_option(closed(100, 100e6, "Pa")));
   app.add_option("--axial-strain", o.axial_strain, "axial strain at the end of a triaxial or oedometer test")
-    ->capture_default_str()->check(CLI::Range(1e-9, 0.9));
+    ->capture_default_str()->check(numeric_option(open_low(0, 0.9)));
   app.add_option("--eta", o.eta, "erosion: stress ratio q/p reached before extraction")
-    ->capture_default_str()->check(CLI::Range(0.0, 2.9));
-  app.add_option("--fe-max", o.fe_max, "erosion: eroded fraction at the end")->capture_default_str()->check(CLI::Range(0.0, 0.9));
+    ->capture_default_str()->check(numeric_option(closed(0, 2.9)));
+  app.add_option("--fe-max", o.fe_max, "erosion: eroded fraction at the end")->capture_default_str()->check(numeric_option(closed(0, 0.9)));
   app.add_option("--continue-axial-strain", o.continue_axial_strain,
                  "erosion: drained triaxial of the degraded sample afterwards (axial strain)")
-    ->capture_default_str()->check(CLI::Range(0.0, 0.9));
+    ->capture_default_str()->check(numeric_option(closed(0, 0.9)));
   app.add_option("--failure-strain", o.failure_strain, "erosion: axial strain since extraction began that is failure")
-    ->capture_default_str()->check(CLI::Range(1e-6, 0.9));
-  app.add_option("--steps", o.steps, "steps of the main stage (0: the test's default)")->capture_default_str()->check(CLI::Range(0, 10000000));
-  app.add_option("--tol", o.tolerance, "relative stress error per step (0: the card's)")->capture_default_str()->check(CLI::Range(0.0, 0.1));
+    ->capture_default_str()->check(numeric_option(closed(1e-6, 0.9)));
+  app.add_option("--steps", o.steps, "steps of the main stage (0: the test's default)")->capture_default_str()->check(numeric_option(closed(0, 10e6)));
+  app.add_option("--tol", o.tolerance, "relative stress error per step (0: the card's)")->capture_default_str()->check(numeric_option(closed(0, 0.1)));
   try
   {
     app.parse(argc, argv);
   }
   catch (const CLI::ParseError &error)
   {
-    const int code = app.exit(error);
-    return code == 0 ? 0 : 2;
+    return suffusion::tools::command_line_exit(app, error, "suffusion-point");
   }
 
   try
@@ -104,6 +79,7 @@ int main(int argc, char **argv)
     const LoadTestResult result = run_load_test(law, test, o);
 
     AtomicFile csv(out_path);
+    csv.stream() << std::setprecision(10);
     csv.stream() << "step,eps_axial,eps_vol,p,q,eta,e,fe,sigma_axial,sigma_lateral,eps_lateral,"
                     "max_mobilised,stage\n";
     double peak_eta = 0;

@@ -60,7 +60,7 @@ void expect_rejected(const std::string& arguments, const std::vector<std::string
   EXPECT_EQ(std::count(error.begin(), error.end(), '\n'), 1) << error;
   for (const std::string& name : named) EXPECT_NE(error.find(name), std::string::npos) << error << " lacks " << name;
   EXPECT_FALSE(std::filesystem::exists(card)) << arguments;
-  EXPECT_FALSE(std::filesystem::exists(card + ".part")) << arguments;
+  EXPECT_FALSE(std::filesystem::exists(card + ".partial")) << arguments;
 }
 
 }  // namespace

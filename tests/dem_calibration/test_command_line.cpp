@@ -74,6 +74,6 @@ TEST(CommandLine, PackTriaxialErodeOutputs) {
   EXPECT_NE(head.find("NumberOfPoints=\"150\""), std::string::npos);
   EXPECT_NE(head.find("Name=\"mp\""), std::string::npos);
   // No partial file left behind.
-  std::ifstream part(dir() + "e.csv.part");
+  std::ifstream part(dir() + "e.csv.partial");
   EXPECT_FALSE(part.good());
 }

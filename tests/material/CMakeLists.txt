@@ -1,4 +1,5 @@
-# Material tests: the laws, their integration and interface, the driver and the cards.
+# Material tests: the laws, their integration and interface, the driver, the cards and the
+# checks and output files every executable shares.
 add_executable(test_material
   test_plane_rule.cpp
   test_chang_hicher.cpp
@@ -8,6 +9,7 @@ add_executable(test_material
   test_hertz_mindlin.cpp
   test_mohr_coulomb.cpp
   test_material_laws.cpp
+  test_tools.cpp
 )
 find_package(Threads REQUIRED)
 target_link_libraries(test_material PRIVATE suffusion_point_driver nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main Threads::Threads)

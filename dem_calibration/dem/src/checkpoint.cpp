@@ -1,5 +1,7 @@
 #include "suffusion/dem/checkpoint.hpp"
 
+#include "suffusion/tools/atomic_file.hpp"
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -107,14 +109,9 @@ void write_checkpoint(const Scene& scene, const std::string& path) {
   const std::uint64_t checksum = fnv1a(w.bytes.data(), w.bytes.size());
   w.put(checksum);
 
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open for writing");
-    out.write(reinterpret_cast<const char*>(w.bytes.data()), static_cast<std::streamsize>(w.bytes.size()));
-    if (!out) throw std::runtime_error(path + ": write failed");
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename failed");
+  tools::AtomicFile file(path);
+  file.stream().write(reinterpret_cast<const char*>(w.bytes.data()), static_cast<std::streamsize>(w.bytes.size()));
+  file.commit();
 }
 
 Scene read_checkpoint(const std::string& path) {

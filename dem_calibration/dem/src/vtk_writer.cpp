@@ -1,11 +1,9 @@
 #include "suffusion/dem/vtk_writer.hpp"
 
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
-#include <stdexcept>
 
 #include "suffusion/dem/measures.hpp"
+#include "suffusion/tools/atomic_file.hpp"
 
 namespace suffusion::dem {
 
@@ -13,10 +11,9 @@ void write_vtu(const Scene& scene, const std::string& path) {
   const Particles& p = scene.particles;
   const std::size_t n = p.size();
   const std::vector<double> moment = internal_moment_traces(scene);
-  const std::string temporary = path + ".tmp";
+  tools::AtomicFile file(path);
   {
-    std::ofstream out(temporary, std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open for writing");
+    std::ostream& out = file.stream();
     out << std::setprecision(10);
     out << "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
         << "<UnstructuredGrid>\n<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << n << "\">\n";
@@ -40,9 +37,8 @@ void write_vtu(const Scene& scene, const std::string& path) {
     out << "</DataArray>\n<DataArray type=\"UInt32\" Name=\"id\" format=\"ascii\">\n";
     for (std::size_t i = 0; i < n; ++i) out << p.identifier[i] << '\n';
     out << "</DataArray>\n</PointData>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-    if (!out) throw std::runtime_error(path + ": write failed");
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename failed");
+  file.commit();
 }
 
 }  // namespace suffusion::dem
