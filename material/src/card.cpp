@@ -1,19 +1,21 @@
 #include "suffusion/material/card.hpp"
 
 #include "suffusion/material/plane_rule.hpp"
+#include "suffusion/tools/physical_range.hpp"
 
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <fstream>
 #include <set>
-#include <sstream>
 
 namespace suffusion::material
 {
 namespace
 {
 using json = nlohmann::json;
+using tools::closed;
+using tools::open;
+using tools::open_low;
 
 /// Reads the keys of one model, remembering which it used so that the rest can be rejected.
 class KeyReader
@@ -26,9 +28,8 @@ public:
     throw CardError(source_ + ": key '" + key + "': " + reason);
   }
 
-  /// A number in [low, high] (open ends where `open_low`/`open_high`); required unless a default is given.
-  void number(const std::string &key, double &value, double low, double high, bool required,
-              bool open_low = false, bool open_high = false)
+  /// A number in `range`; required unless a default is given.
+  void number(const std::string &key, double &value, const tools::PhysicalRange &range, bool required)
   {
     const json *entry = find(key, required);
     if (!entry)
@@ -36,16 +37,9 @@ public:
     if (!entry->is_number())
       fail(key, "must be a number, got " + std::string(entry->type_name()));
     const double v = entry->get<double>();
-    const bool below = open_low ? !(v > low) : !(v >= low);
-    const bool above = open_high ? !(v < high) : !(v <= high);
-    if (!std::isfinite(v) || below || above)
-    {
-      std::ostringstream range;
-      range << (open_low ? "(" : "[") << low << ", " << high << (open_high ? ")" : "]");
-      std::ostringstream got;
-      got << v;
-      fail(key, "value " + got.str() + " is out of range " + range.str());
-    }
+    const std::string violation = range.violation(v);
+    if (!violation.empty())
+      fail(key, violation);
     value = v;
   }
 
@@ -87,7 +81,6 @@ private:
 ChangHicherParameters parse_chang_hicher(KeyReader &keys)
 {
   ChangHicherParameters p;
-  const double inf = HUGE_VAL;
   keys.text("planes", p.planes, false);
   PlaneRule rule;
   if (!make_plane_rule(p.planes, rule))
@@ -97,57 +90,57 @@ ChangHicherParameters parse_chang_hicher(KeyReader &keys)
       names += (names.empty() ? "" : ", ") + name;
     keys.fail("planes", "unknown rule '" + p.planes + "' (known: " + names + ")");
   }
-  keys.number("e0", p.e0, 0.0, 10.0, true, true);
-  keys.number("contact_density", p.contact_density, 0.0, inf, true, true, true);
-  keys.number("branch_length", p.branch_length, 0.0, inf, true, true, true);
+  keys.number("e0", p.e0, closed(0.1, 5), true);
+  keys.number("contact_density", p.contact_density, closed(0.01, 100), true);
+  keys.number("branch_length", p.branch_length, closed(1e-6, 1, "m"), true);
   keys.text("contact_elasticity", p.contact_elasticity, false);
   const bool hertz_mindlin = p.contact_elasticity == "hertz-mindlin";
   if (!hertz_mindlin && p.contact_elasticity != "linear")
     keys.fail("contact_elasticity", "unknown value '" + p.contact_elasticity + "' (known: linear, hertz-mindlin)");
   if (hertz_mindlin)
   {
-    keys.number("grain_shear_modulus", p.grain_shear_modulus, 0.0, inf, true, true, true);
-    keys.number("hertz_exponent", p.hertz_exponent, 0.0, 0.9, false);
+    keys.number("grain_shear_modulus", p.grain_shear_modulus, closed(1e6, 1e12, "Pa"), true);
+    keys.number("hertz_exponent", p.hertz_exponent, closed(0, 0.9), false);
   }
   else
     for (const char *key : {"grain_shear_modulus", "hertz_exponent"})
       if (keys.find(key, false))
         keys.fail(key, "only used with \"contact_elasticity\": \"hertz-mindlin\"");
-  keys.number("kn_over_d", p.kn_over_d, 0.0, inf, true, true, true);
-  keys.number("kt_over_kn", p.kt_over_kn, 0.0, 10.0, true, true);
-  keys.number("kp_over_kn", p.kp_over_kn, 0.0, inf, true, true, true);
-  keys.number("e_ref", p.e_ref, 0.0, 10.0, true, true);
-  keys.number("p_ref", p.p_ref, 0.0, inf, true, true, true);
-  keys.number("lambda", p.lambda, 0.0, 1.0, true);
-  keys.number("phi_mu_deg", p.phi_mu_deg, 0.0, 89.0, true, true);
-  keys.number("phi_0_deg", p.phi_0_deg, 0.0, 89.0, true);
-  keys.number("m", p.m, 0.0, 20.0, true);
-  keys.number("p_floor", p.p_floor, 0.0, inf, false, true, true);
-  keys.number("tolerance", p.tolerance, 1e-12, 0.1, false);
+  keys.number("kn_over_d", p.kn_over_d, closed(1e3, 1e12, "Pa"), true);
+  keys.number("kt_over_kn", p.kt_over_kn, open_low(0, 10), true);
+  keys.number("kp_over_kn", p.kp_over_kn, closed(1e-6, 1e3), true);
+  keys.number("e_ref", p.e_ref, closed(0.1, 5), true);
+  keys.number("p_ref", p.p_ref, closed(1, 1e9, "Pa"), true);
+  keys.number("lambda", p.lambda, closed(0, 1), true);
+  keys.number("phi_mu_deg", p.phi_mu_deg, open_low(0, 89, "deg"), true);
+  keys.number("phi_0_deg", p.phi_0_deg, closed(0, 89, "deg"), true);
+  keys.number("m", p.m, closed(0, 20), true);
+  keys.number("p_floor", p.p_floor, open_low(0, 1e6, "Pa"), false);
+  keys.number("tolerance", p.tolerance, closed(1e-12, 0.1), false);
   return p;
 }
 
 MohrCoulombParameters parse_mohr_coulomb(KeyReader &keys)
 {
   MohrCoulombParameters p;
-  keys.number("young", p.young, 0.0, HUGE_VAL, true, true, true);
-  keys.number("poisson", p.poisson, -1.0, 0.5, true, true, true);
-  keys.number("cohesion", p.cohesion, 0.0, HUGE_VAL, true, false, true);
-  keys.number("phi_deg", p.phi_deg, 0.0, 89.0, true);
-  keys.number("psi_deg", p.psi_deg, 0.0, 89.0, true);
+  keys.number("young", p.young, closed(1e3, 1e12, "Pa"), true);
+  keys.number("poisson", p.poisson, open(-1, 0.5), true);
+  keys.number("cohesion", p.cohesion, closed(0, 1e9, "Pa"), true);
+  keys.number("phi_deg", p.phi_deg, closed(0, 89, "deg"), true);
+  keys.number("psi_deg", p.psi_deg, closed(0, 89, "deg"), true);
   if (p.psi_deg > p.phi_deg)
     keys.fail("psi_deg", "dilatancy angle larger than the friction angle");
   if (p.cohesion == 0 && p.phi_deg == 0)
     keys.fail("phi_deg", "zero together with the cohesion: the material would have no strength");
-  keys.number("tension_cutoff", p.tension_cutoff, 0.0, HUGE_VAL, false, false, true);
+  keys.number("tension_cutoff", p.tension_cutoff, closed(0, 1e9, "Pa"), false);
   return p;
 }
 
 LinearElasticParameters parse_linear_elastic(KeyReader &keys)
 {
   LinearElasticParameters p;
-  keys.number("young", p.young, 0.0, HUGE_VAL, true, true, true);
-  keys.number("poisson", p.poisson, -1.0, 0.5, true, true, true);
+  keys.number("young", p.young, closed(1e3, 1e12, "Pa"), true);
+  keys.number("poisson", p.poisson, open(-1, 0.5), true);
   return p;
 }
 }  // namespace
