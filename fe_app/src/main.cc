@@ -1,8 +1,12 @@
 // suffusion-fe SCENE.prm [--output DIR]: the embankment application (fe_app/README.md).
 // Thin: arguments, MPI, the scene, the run, exit codes (0 done, 2 bad usage or scene, 1 other).
 
+#include "material_bridge.h"
 #include "scene.h"
 #include "simulation.h"
+
+#include "suffusion/tools/command_line_error.hpp"
+#include "suffusion/tools/interruption.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/multithread_info.h>
@@ -11,20 +15,30 @@
 
 #include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 int main(int argc, char **argv)
 {
+  // Before MPI's set-up, which takes seconds on a loaded machine, and again after it, so that these
+  // handlers, not any the MPI library installs, see SIGINT and SIGTERM.
+  suffusion::tools::exit_cleanly_on_interruption();
   // One thread per rank: under mpirun on few cores, BLAS or TBB threads would fight the ranks.
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  suffusion::tools::exit_cleanly_on_interruption();
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
 
   CLI::App app{"suffusion-fe: gravity loading, erosion stages and the factor of safety of an embankment "
                "(deal.II). Runs under mpirun -np N."};
-  std::string scene_file, output_directory;
-  bool print_parameters = false;
-  app.add_option("scene", scene_file, "The scene: a deal.II parameter file (fe_app/scenes/)");
+  std::vector<std::string> scene_files;
+  std::string output_directory;
+  bool print_parameters = false, check_only = false;
+  app.add_option("scene", scene_files, "The scene: a deal.II parameter file (fe_app/scenes/); several with --check");
   app.add_option("--output", output_directory, "Output folder (default: output/<scene name>)");
   app.add_flag("--print-parameters", print_parameters, "Print every scene entry with its default and documentation");
+  app.add_flag("--check", check_only,
+               "Read each scene and its material cards and run nothing: one line per scene on stdout, 'FILE: valid' "
+               "or the refusal; exit 2 if any is refused");
   app.set_version_flag("--version", std::string("suffusion-fe ") + SUFFUSION_VERSION);
   try
   {
@@ -32,8 +46,7 @@ int main(int argc, char **argv)
   }
   catch (const CLI::ParseError &error)
   {
-    const int code = app.exit(error, root ? std::cout : std::cerr, std::cerr);
-    return code == 0 ? 0 : 2;
+    return suffusion::tools::command_line_exit(app, error, "suffusion-fe", root);
   }
 
   if (print_parameters)
@@ -44,12 +57,40 @@ int main(int argc, char **argv)
       prm.print_parameters(std::cout, dealii::ParameterHandler::PRM);
     return 0;
   }
-  if (scene_file.empty())
+  if (scene_files.empty())
   {
     if (root)
       std::cerr << "suffusion-fe: no scene given (see --help)\n";
     return 2;
   }
+  if (check_only)
+  {
+    // Scripts that prepare hundreds of scenes check them in one process before queueing the runs.
+    int status = 0;
+    for (const std::string &file : scene_files)
+    {
+      try
+      {
+        const suffusion::fe::MaterialSet materials(suffusion::fe::Scene::read(file));
+        if (root)
+          std::cout << file << ": valid\n";
+      }
+      catch (const suffusion::fe::SceneError &error)
+      {
+        if (root)
+          std::cout << "suffusion-fe: " << error.what() << "\n";
+        status = 2;
+      }
+    }
+    return status;
+  }
+  if (scene_files.size() > 1)
+  {
+    if (root)
+      std::cerr << "suffusion-fe: one scene per run (several only with --check)\n";
+    return 2;
+  }
+  const std::string &scene_file = scene_files.front();
   if (output_directory.empty())
     output_directory = "output/" + std::filesystem::path(scene_file).stem().string();
 

@@ -5,7 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
+#include <vector>
 
 namespace suffusion::fe
 {
@@ -37,7 +39,8 @@ std::string one_line(const dealii::ExceptionBase &error)
   bool space = false;
   for (const char c : text)
   {
-    const bool blank = c == '\n' || c == '\t' || c == ' ';
+    // Any control character is a blank: a scene of binary garbage is quoted back on one line.
+    const bool blank = static_cast<unsigned char>(c) <= ' ';
     if (blank)
       space = !folded.empty();
     else
@@ -51,6 +54,42 @@ std::string one_line(const dealii::ExceptionBase &error)
   if (folded.rfind("The violated condition was:", 0) == 0 || folded.empty())
     folded = error.get_exc_name();
   return folded;
+}
+
+/// deal.II's refusal of a value ("Line <33> of file <scene.prm>: The entry value nan for the entry
+/// named Box size does not match the given pattern: [...]") as the user reads the scene:
+/// "Geometry/Box size: 'nan' does not match [...]". Other messages are returned as they are.
+std::string entry_refusal(const std::string &path, const std::string &message)
+{
+  static const std::regex pattern(
+    R"(Line <(\d+)> of file <[^>]*>: The entry value ?(.*) for the entry named (.*) does not match the given pattern: (.*))");
+  std::smatch match;
+  if (!std::regex_match(message, match, pattern))
+    return message;
+  // The subsections open at that line name the entry's section.
+  const int line_number = std::stoi(match[1]);
+  std::vector<std::string> sections;
+  std::ifstream in(path);
+  std::string line;
+  for (int number = 1; number < line_number && std::getline(in, line); ++number)
+  {
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "subsection")
+    {
+      std::string name;
+      std::getline(words >> std::ws, name);
+      name = name.substr(0, name.find('#'));
+      sections.push_back(name.substr(0, name.find_last_not_of(" \t\r") + 1));
+    }
+    else if (word == "end" && !sections.empty())
+      sections.pop_back();
+  }
+  std::string entry;
+  for (const std::string &section : sections)
+    entry += section + "/";
+  return entry + match[3].str() + ": '" + match[2].str() + "' does not match " + match[4].str();
 }
 }  // namespace
 
@@ -425,7 +464,7 @@ Scene Scene::read(const std::string &path)
   }
   catch (const dealii::ExceptionBase &error)
   {
-    throw SceneError(path + ": " + one_line(error));
+    throw SceneError(path + ": " + entry_refusal(path, one_line(error)));
   }
 
   Scene scene;
@@ -487,7 +526,7 @@ Scene Scene::read(const std::string &path)
     if (erosion.expression.empty() && !zone)
       fail("Erosion/Eroded fraction", "erosion is enabled but neither an expression nor a zone is given");
     if (!erosion.expression.empty() && zone)
-      fail("Erosion/Eroded fraction", "give an expression or a zone, not both");
+      fail("Erosion/Eroded fraction", "give an expression or a zone (Zone polygon, Zone material id), not both");
     if (!erosion.zone_polygon.empty() && erosion.zone_material_id >= 0)
       fail("Erosion/Zone polygon", "give a polygon or a material id, not both");
     if (!erosion.zone_z_range.empty() && erosion.zone_z_range.size() != 2)
