@@ -1,5 +1,7 @@
 #include "scene.h"
 
+#include "fields.h"
+
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/patterns.h>
 
@@ -540,6 +542,11 @@ Scene Scene::read(const std::string &path)
       if (t > erosion.end_time)
         fail("Erosion/Strength reduction times", "t = " + std::to_string(t) + " lies after the end time");
   }
+  // Pair lists are free text to ParameterHandler: read here, so that a bad one (nan, abc) is refused
+  // before a run (and by --check) even where the scene does not use it.
+  parse_pairs(scene.pore_pressure.phreatic_surface, path, "Pore pressure/Phreatic surface");
+  parse_pairs(erosion.zone_polygon, path, "Erosion/Zone polygon");
+  parse_pairs(erosion.zone_history, path, "Erosion/Zone history");
   if (!scene.boundaries.periodic_x.empty() && scene.boundaries.periodic_x.size() != 2)
     fail("Boundary conditions/Periodic x", "needs two boundary ids");
   return scene;
