@@ -4,3 +4,5 @@ foreach(component material dem_calibration fe_app)
     add_subdirectory(${component})
   endif()
 endforeach()
+# The fuzz battery runs every executable, so it comes after all of them.
+add_subdirectory(fuzz)
