@@ -106,7 +106,7 @@ def main():
         tag = signal_number.name.lower()
         directory = os.path.join(a.work, "dem_" + tag)
         outputs = [os.path.join(directory, name) for name in ("t.csv", "t.json", "final.pack")]
-        interrupt("suffusion-dem triaxial", [tool("suffusion-dem"), "triaxial", "--in", pack, "--axial-strain", "0.5",
+        interrupt("suffusion-dem triaxial", [tool("suffusion-dem"), "triaxial", "--in", pack, "--axial-strain", "0.9",
                                              "--out", outputs[0], "--summary", outputs[1], "--save", outputs[2]],
                   directory, outputs, signal_number, failures)
         directory = os.path.join(a.work, "calibrate_" + tag)
