@@ -329,6 +329,11 @@ def calibrate_battery(b):
         arguments = list(base)
         arguments[arguments.index(start)] = path
         b.run("calibrate start card " + kind, arguments, [out, report], [path], directory, must_refuse=True)
+    targets = os.path.join(b.source, "dem_calibration", "calibrate", "seed_targets.json")
+    for kind, path in b.hostile_copies(targets, directory, "targets").items():
+        b.run("calibrate targets file " + kind, [tool, "--targets", path, "--start", start, "--out", out, "--report",
+                                                 report, "--max-iterations", "1"], [out, report], [path], directory,
+              must_refuse=True)
     for entry in ("kn_over_d=nan", "kn_over_d=1e300", "e0=abc", "e0=", "lambda=inf"):
         b.run("calibrate --fix " + entry, base + ["--fix", entry], [out, report], [entry.split("=")[0]], directory,
               must_refuse=True)
