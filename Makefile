@@ -41,9 +41,12 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # The main job: the default dike scene (a suffusion zone at the downstream toe grows until the
-# dike fails), then its verdict table.
+# dike fails), then its verdict table. It runs on RANKS MPI ranks (every core; Open MPI refuses
+# root without --allow-run-as-root). RANKS=1 runs it without mpirun's parallel partition.
+RANKS  ?= $(shell nproc)
+MPIRUN := OMP_NUM_THREADS=1 mpirun $(if $(SUDO),,--allow-run-as-root) -np $(RANKS)
 run: build
-	$(BUILD_DIR)/bin/suffusion-fe fe_app/scenes/default.prm --output results/default
+	$(MPIRUN) $(BUILD_DIR)/bin/suffusion-fe fe_app/scenes/default.prm --output results/default
 	$(PYTHON) fe_app/scripts/verdict.py results/default
 
 # The material-point showcase (the seed card's triaxials and the seven erosion paths, a table of
