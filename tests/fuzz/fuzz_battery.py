@@ -282,6 +282,9 @@ def dem_battery(b):
                     del arguments[at:at + 2]
                 b.run("dem %s %s %r" % (command, option, value), arguments + [option, value], outputs[command],
                       [option], directory, must_refuse=value in NEVER_VALID)
+    # In range for the option's check ([0, 0.5] m, 0 = off) but no grain: refused by the command.
+    b.run("dem pack --radius-mean 1e-300", short["pack"] + ["--radius-mean", "1e-300"], outputs["pack"],
+          ["--radius-mean"], directory, must_refuse=True)
     grading = os.path.join(directory, "grading.csv")
     with open(grading, "w") as text:
         text.write("diameter,percent_passing\n0.0005,0\n0.001,50\n0.0015,100\n")
