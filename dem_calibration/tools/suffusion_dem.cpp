@@ -17,7 +17,6 @@
 #include "output_files.hpp"
 #include "suffusion/dem/dem.hpp"
 #include "suffusion/tools/interruption.hpp"
-#include "suffusion/tools/number_text.hpp"
 #include "suffusion/tools/numeric_option.hpp"
 
 namespace dem = suffusion::dem;
@@ -154,9 +153,9 @@ int run_pack(const PackOptions& o, const Common& c) {
   if (o.d_min <= 0 || o.d_max <= o.d_min) throw UsageError("--d-min/--d-max: need 0 < d_min < d_max");
   if (o.radius_spread <= 0 || o.radius_spread >= 1) throw UsageError("--radius-spread: must be in (0, 1)");
   // 0 switches the radius grading off; a radius it does switch on obeys --d-min's smallest grain.
-  if (o.radius_mean > 0 && o.radius_mean < 0.5e-6)
-    throw UsageError("--radius-mean: value " + suffusion::tools::engineering(o.radius_mean) +
-                     " m is out of range: 0 (off) or [0.5e-6, 0.5] m");
+  const auto radius_range = closed(0.5e-6, 0.5, "m");
+  if (o.radius_mean > 0 && !radius_range.contains(o.radius_mean))
+    throw UsageError("--radius-mean: " + radius_range.violation(o.radius_mean) + " (or 0: off)");
   const auto t0 = std::chrono::steady_clock::now();
   dem::GenerationParameters g;
   g.count = o.n;
