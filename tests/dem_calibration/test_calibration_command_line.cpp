@@ -8,12 +8,22 @@
 #include <iterator>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
 namespace {
 
-std::string dir() { return ::testing::TempDir(); }
+/// This process's own folder: ctest runs each test of this file as a process of its own, side by
+/// side, and a shared stderr log or input curve would be read while another process rewrites it.
+std::string dir() {
+  static const std::string folder = [] {
+    const std::string path = ::testing::TempDir() + "suffusion_calibrate_cli_" + std::to_string(getpid()) + "/";
+    std::filesystem::create_directories(path);
+    return path;
+  }();
+  return folder;
+}
 
 std::string read(const std::string& path) {
   std::ifstream in(path);
