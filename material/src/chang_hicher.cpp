@@ -692,6 +692,47 @@ Vector6 ChangHicherLaw::flow_integration_error(const Vector6 &stress, const Step
   return spread_sum(m, weighted_error, lanes);
 }
 
+double ChangHicherLaw::largest_plane_ratio(const Vector6 &stress) const
+{
+  const LocalForces forces = local_forces(1.0, stress);
+  double largest = 0;
+  for (int k = 0; k < n_planes(); ++k)
+  {
+    const double fn = forces.normal[k], shear = forces.shear[k];
+    if (fn < 0 || (shear > 0 && !(fn > 0)))
+      return HUGE_VAL;
+    if (shear > 0)
+      largest = std::max(largest, shear / fn);
+  }
+  return largest;
+}
+
+bool ChangHicherLaw::relaxed_start(const ChangHicherState &start, double void_ratio_end, Vector6 &stress) const
+{
+  const double p = mean_stress(start.stress);
+  const double ratio = largest_plane_ratio(start.stress);
+  const double a_end = interlocking_friction(void_ratio_end, p);
+  if (!(p > 0) || !(ratio >= a_end) || !std::isfinite(ratio))
+    return false;
+  // The start's own mobilisation (under this law's tan Φ_p at the start), kept below the
+  // asymptote: where the law itself was reduced the start may lie beyond even that.
+  const double mobilisation = std::min(ratio / interlocking_friction(start.void_ratio, p), 0.99);
+  const double target = mobilisation * a_end;
+  const Vector6 isotropic = p * voigt_identity, deviator = start.stress - isotropic;
+  if (!(largest_plane_ratio(isotropic) < target))
+    return false;
+  // The largest ratio grows with the deviator's scale λ: bisection for the λ that meets the
+  // target (relative width 1e-6; the Newton that follows does the rest).
+  double inside = 0, outside = 1;
+  while (outside - inside > 1e-6)
+  {
+    const double middle = 0.5 * (inside + outside);
+    (largest_plane_ratio(isotropic + middle * deviator) < target ? inside : outside) = middle;
+  }
+  stress = isotropic + inside * deviator;
+  return true;
+}
+
 bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolerances &tolerance, bool want_tangent,
                                   bool from_start, Vector6 &stress, Evaluation &evaluation,
                                   Eigen::PartialPivLU<Matrix6> &lu, int &iterations) const
@@ -855,6 +896,13 @@ IntegrationReport ChangHicherLaw::integrate(const ChangHicherState &start,
     // inadmissible too (the law is homogeneous in σ), so the line search cannot help. An
     // isotropic compression of the start is admissible and a better start for Newton.
     stress = start.stress + (isotropic_end - start_mean) * voigt_identity;
+    int more = 0;
+    converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
+    report.newton_iterations += more;
+  }
+
+  if (!converged && isotropic_end > parameters_.p_floor && relaxed_start(start, e, stress))
+  {
     int more = 0;
     converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
     report.newton_iterations += more;

@@ -199,6 +199,52 @@ TEST(HardCases, ErosionNearFailureAboveTheCriticalStateRatio)
   EXPECT_LT(point.state().eroded_fraction, 0.04);
 }
 
+TEST(HardCases, ErosionAtFixedStrainRelaxesAPointOnItsAsymptote)
+{
+  // The last state before a constant-stress erosion failure (η = 0.86) has a plane on its
+  // asymptote: under the next step's fe its start stress is outside the admissible set, which
+  // a point of an FE mesh meets when its neighbours hold the strain. At zero strain the point
+  // must relax (its stress falls), not refuse the step, and the relaxed state must be the one
+  // that finer fe steps reach.
+  const ChangHicherLaw law(seed);
+  MaterialPoint point(law, loaded_to(law, 0.86));
+  const Vector6 stress = point.state().stress;
+  ChangHicherState last = point.state();
+  for (int i = 1; i <= 60; ++i)
+  {
+    ControlledStep step;
+    step.stress_controlled = {true, true, true, false, false, false};
+    step.stress_end = stress;
+    step.eroded_fraction_end = 0.0005 * i;
+    if (!point.apply(step))
+      break;
+    last = point.state();
+  }
+  const double fe_end = last.eroded_fraction + 0.004;
+  ChangHicherState probe = last;
+  probe.void_ratio = (1 + last.void_ratio) * (1 - last.eroded_fraction) / (1 - fe_end) - 1;
+  ASSERT_GT(law.max_mobilised_ratio(probe), 1.0);  // the start is inadmissible at the end's e
+
+  // One step, no sub-steps: a sub-step would start where the asymptote has not yet fallen
+  // below the plane, which an FE point this close to its asymptote does not find above 1/4096.
+  ChangHicherState one_step, fine = last, next;
+  IntegrationOptions coarse;
+  coarse.tolerance = 1e-4;  // the FE scenes' (dike_fill.json): the step's error is 3e-5
+  const IntegrationReport report = law.integrate(last, Vector6::Zero(), fe_end, one_step, nullptr, coarse);
+  ASSERT_EQ(report.status, IntegrationStatus::ok) << report.error_estimate;
+  expect_admissible(law, one_step);
+  EXPECT_NEAR(one_step.void_ratio, probe.void_ratio, 1e-12);
+  const auto deviator = [](const Vector6 &s) { return s[0] - 0.5 * (s[1] + s[2]); };
+  EXPECT_LT(deviator(one_step.stress), deviator(last.stress));
+  for (int i = 1; i <= 20; ++i)
+  {
+    ASSERT_EQ(law.integrate_substepped(fine, Vector6::Zero(), last.eroded_fraction + 0.0002 * i, next, nullptr).status,
+              IntegrationStatus::ok);
+    fine = next;
+  }
+  EXPECT_LT((one_step.stress - fine.stress).norm() / fine.stress.norm(), 1e-3);
+}
+
 TEST(HardCases, UndrainedLoadingIsIsochoric)
 {
   const ChangHicherLaw law(seed);

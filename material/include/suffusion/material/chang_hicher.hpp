@@ -171,6 +171,14 @@ private:
   bool solve_stress(const StepContext &context, const NewtonTolerances &tolerance, bool want_tangent, bool from_start,
                     Vector6 &stress, Evaluation &evaluation, Eigen::PartialPivLU<Matrix6> &lu,
                     int &iterations) const;
+  /// The largest T/f_n over the planes at a stress; infinite where a plane is in tension or
+  /// sheared without pressure.
+  double largest_plane_ratio(const Vector6 &stress) const;
+  /// A start for Newton when the start stress lies outside the step's admissible set: erosion (e
+  /// rises) or a strength reduction lowered tan Φ_p below the ratio of a plane that sat near its
+  /// asymptote. The start's deviator scaled down at its mean stress until the most loaded plane
+  /// has the start's mobilisation under the end's tan Φ_p; false if the start is admissible.
+  bool relaxed_start(const ChangHicherState &start, double void_ratio_end, Vector6 &stress) const;
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;
