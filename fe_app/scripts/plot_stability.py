@@ -30,8 +30,12 @@ def title(csv_path):
                     f"fe = {100 * summary['fe_at_failure']:.2f} %")
         if erosion["completed"]:
             return f"{scene}: no failure up to t = {erosion['t_reached']:.4f}, fe = {100 * erosion['fe_max_reached']:.2f} %"
-        return (f"{scene}: erosion stopped at t = {erosion['t_reached']:.4f}, "
-                f"fe = {100 * erosion['fe_max_reached']:.2f} %, not a failure of the dike")
+        stopped = f"{scene}: erosion stopped at t = {erosion['t_reached']:.4f}, fe = {100 * erosion['fe_max_reached']:.2f} %"
+        # Without a factor of safety at the stop (strength reduction off) nothing tells a
+        # failure of the dike from a limit of Newton's reach.
+        if "fos_before_failure" not in summary:
+            return stopped + ", no FoS there to judge"
+        return stopped + ", not a failure of the dike"
     except (OSError, ValueError, KeyError, TypeError):
         return os.path.basename(directory)
 
@@ -52,7 +56,8 @@ def main(csv_path, png_path):
         for fe_percent, fos in fos_points:
             top.annotate(f"{fos:.3f}", (fe_percent, fos), textcoords="offset points", xytext=(6, 6), fontsize=8)
     else:
-        top.text(0.5, 0.5, "no factor of safety computed", transform=top.transAxes, ha="center", color="gray")
+        # Above the FoS = 1 line, which an empty panel centres.
+        top.text(0.5, 0.65, "no factor of safety computed", transform=top.transAxes, ha="center", color="gray")
     top.margins(y=0.15)  # room for the labels above the highest point
     top.axhline(1.0, color="tab:red", linewidth=0.8, linestyle="--")
     top.set_ylabel("factor of safety")
