@@ -392,13 +392,7 @@ Matrix6 ChangHicherLaw::elastic_tangent(const Vector6 &stress, double e) const
 
 double ChangHicherLaw::max_mobilised_ratio(const ChangHicherState &state) const
 {
-  const double a = interlocking_friction(state.void_ratio, mean_stress(state.stress));
-  const LocalForces forces = local_forces(force_scale(state.void_ratio), state.stress);
-  double largest = 0;
-  for (int k = 0; k < n_planes(); ++k)
-    if (forces.shear[k] > 0)
-      largest = std::max(largest, forces.normal[k] > 0 ? forces.shear[k] / forces.normal[k] / a : HUGE_VAL);
-  return largest;
+  return largest_plane_ratio(state.stress) / interlocking_friction(state.void_ratio, mean_stress(state.stress));
 }
 
 void ChangHicherLaw::prepare_step(const ChangHicherState &start, const Vector6 &strain_increment,
