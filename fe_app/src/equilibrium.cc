@@ -611,6 +611,41 @@ void Equilibrium<dim>::for_each_point(const PointAction &action)
 }
 
 template <int dim>
+template <typename PointAction>
+void Equilibrium<dim>::for_each_point(const PointAction &action) const
+{
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    if (cell->is_locally_owned())
+      for (const auto &data : point_data_.get_data(cell))
+        action(*data);
+}
+
+template <int dim>
+typename Equilibrium<dim>::Snapshot Equilibrium<dim>::take_snapshot() const
+{
+  Snapshot snapshot;
+  for_each_point([&snapshot](const QuadraturePointData &point) { snapshot.states.push_back(point.converged->clone()); });
+  snapshot.displacement = displacement_;
+  snapshot.last_accepted_increment = last_accepted_increment_;
+  return snapshot;
+}
+
+template <int dim>
+void Equilibrium<dim>::resume_from(const Snapshot &snapshot)
+{
+  std::size_t index = 0;
+  for_each_point([&](QuadraturePointData &point) {
+    point.converged->assign(*snapshot.states.at(index));
+    point.trial->assign(*snapshot.states.at(index));
+    ++index;
+  });
+  displacement_ = snapshot.displacement;
+  displacement_ghosted_ = displacement_;
+  last_accepted_increment_ = snapshot.last_accepted_increment;
+  increment_ = 0;
+}
+
+template <int dim>
 void Equilibrium<dim>::remember_reference()
 {
   for_each_point([](QuadraturePointData &point) { point.reference->assign(*point.converged); });

@@ -86,6 +86,17 @@ public:
   /// on from there).
   void save();
   void restore();
+  /// A copy of the converged state of every locally owned point, the displacement and the last
+  /// accepted increment: where a rebuilt strength-reduction trial stopped, so that a later trial
+  /// at the same factor goes on from there (RebuiltTrialHistory).
+  struct Snapshot
+  {
+    std::vector<std::unique_ptr<material::MaterialState>> states;
+    Vector displacement, last_accepted_increment;
+  };
+  Snapshot take_snapshot() const;
+  /// Every point's converged and trial states, and the displacements, from a snapshot.
+  void resume_from(const Snapshot &snapshot);
 
   /// Displacement of the monitor vertex, with the current step's increment if asked (collective).
   dealii::Tensor<1, dim> monitor_displacement(bool with_increment = false) const;
@@ -129,6 +140,8 @@ private:
   /// `action(point)` for every quadrature point of the locally owned cells.
   template <typename PointAction>
   void for_each_point(const PointAction &action);
+  template <typename PointAction>
+  void for_each_point(const PointAction &action) const;
   /// Converged and trial states from one of the copies, the displacement from `displacement`.
   void go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy, const Vector &displacement);
   void setup_constraints();

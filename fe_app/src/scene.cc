@@ -348,6 +348,13 @@ void StrengthReductionParameters::declare(ParameterHandler &prm)
                     "A rebuilt trial fails when a gravity or erosion step halved this many times "
                     "below the scene's first step finds no equilibrium (fewer halvings: cheaper "
                     "failing trials, F conservative by about the bisection's last step).");
+  prm.declare_entry("Reuse trials", "true", Bool(),
+                    "Rebuilt trials land on every strength-reduction time, so a trial at F for a "
+                    "later time begins with the trial at F for an earlier one: true goes on from "
+                    "the state where that trial stopped (kept in memory, one copy of the "
+                    "quadrature-point states per factor that held), and an F that failed earlier "
+                    "fails again without a solve. The same answers as false, which rebuilds every "
+                    "trial from the initial state.");
   prm.leave_subsection();
 }
 
@@ -361,6 +368,7 @@ void StrengthReductionParameters::parse(ParameterHandler &prm)
   runaway_ratio = prm.get_double("Runaway ratio");
   path = prm.get("Path");
   rebuilt_trial_halvings = prm.get_integer("Rebuilt trial halvings");
+  reuse_trials = prm.get_bool("Reuse trials");
   prm.leave_subsection();
 }
 

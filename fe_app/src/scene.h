@@ -125,6 +125,8 @@ struct StrengthReductionParameters
   std::string path = "auto";
   /// A rebuilt trial's steps stop at the first step over 2^this.
   unsigned int rebuilt_trial_halvings = 4;
+  /// A rebuilt trial at an F tried for an earlier time goes on from that trial (TrialHistory).
+  bool reuse_trials = true;
 
   static void declare(ParameterHandler &prm);
   void parse(ParameterHandler &prm);

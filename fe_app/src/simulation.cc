@@ -155,6 +155,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
   std::string mechanism_caption;
   StabilityTable stability;
+  TrialHistory<dim> trial_history;
 
   // A strength reduction of the current state: logged, summarised, its mechanism kept.
   const auto factor_of_safety = [&](double time, double fe_max, const std::string &label,
@@ -165,7 +166,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         << ")" << std::endl;
     const StrengthReductionResult reduction = reduce_strength(
       scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time,
-      first_increment);
+      first_increment, scene.strength_reduction.reuse_trials ? &trial_history : nullptr);
     const double fos = reduction.factor_of_safety();
     log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
@@ -173,7 +174,9 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
     for (const StrengthReductionTrial &trial : reduction.trials)
       trials.push_back({{"factor", trial.factor}, {"held", trial.held}, {"reached", trial.reached},
                         {"iterations", trial.iterations}, {"monitor_motion", trial.monitor_motion},
-                        {"reason", trial.reason}});
+                        {"reason", trial.reason}, {"failed_before", trial.failed_before},
+                        {"continued_from", trial.continued_from ? nlohmann::json(*trial.continued_from)
+                                                                : nlohmann::json()}});
     summary["fos_at"].push_back(
       {{"t", time}, {"fe_max", fe_max}, {"fos", fos}, {"label", label},
        {"bracket", {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()}},

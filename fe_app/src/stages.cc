@@ -131,42 +131,130 @@ ContinuationResult ramp_strength_reduction(const Scene &scene, Equilibrium<dim> 
     });
 }
 
+/// "t = 0.0500", as the log writes a time.
+std::string time_text(double time)
+{
+  std::ostringstream text;
+  text << "t = " << std::fixed << std::setprecision(4) << time;
+  return text.str();
+}
+
+/// The times an erosion history up to `end` lands on: the strength-reduction times before it,
+/// then `end`. The run's erosion and every rebuilt trial take the same ones, so that a trial for a
+/// later time begins, step for step, with the trial for an earlier one.
+std::vector<double> landing_times(const ErosionParameters &parameters, double end)
+{
+  std::vector<double> times;
+  for (const double time : parameters.strength_reduction_times)
+    if (time < end)
+      times.push_back(time);
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  times.push_back(end);
+  return times;
+}
+
+template <int dim>
+struct RebuiltTrial
+{
+  ContinuationResult continuation;
+  dealii::Tensor<1, dim> monitor;                 ///< at the last converged step
+  typename Equilibrium<dim>::Vector mechanism;    ///< the last converged increment
+  bool failed_before = false;                      ///< it failed before: no solve this time
+  std::optional<double> continued_from;           ///< the time of the earlier trial it went on from
+};
+
 /// A trial F reached by rebuilding the state with the reduced strengths: from the initial
 /// state, gravity loading and then the erosion history up to `time`. It holds when every stage
-/// finds equilibrium (down to its minimum step).
+/// finds equilibrium (down to its minimum step). With a history, a trial at F for an earlier time
+/// is gone on from (it held) or repeated (it failed), and this one is kept for the next.
 template <int dim>
-ContinuationResult rebuild_with_reduced_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double factor,
-                                                 const ErodedFractionField<dim> *field, double time,
-                                                 dealii::ConditionalOStream &log)
+RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double factor,
+                                                const ErodedFractionField<dim> *field, double time,
+                                                TrialHistory<dim> *history, dealii::ConditionalOStream &log)
 {
   const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
-  equilibrium.return_to_initial_state(reduced);
-  const double minimum_step_fraction = std::ldexp(1.0, -static_cast<int>(scene.strength_reduction.rebuilt_trial_halvings));
-  ContinuationResult gravity =
-    load_by_gravity(scene, equilibrium, reduced, minimum_step_fraction, log, scene.output.verbose);
-  if (!gravity.reached || field == nullptr || time <= 0)
-  {
-    gravity.value = gravity.reached ? factor : 0.0;
-    gravity.failed_at = factor;
-    return gravity;
-  }
   const ErosionParameters &erosion = scene.erosion;
-  ContinuationResult history = continue_parameter(
-    0.0, time, erosion.first_step, std::max(erosion.minimum_step, minimum_step_fraction * erosion.first_step),
-    erosion.maximum_step, scene.solver.maximum_iterations / 4,
-    [&](double t, double extrapolation) {
-      const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
-      if (outcome.converged)
-        equilibrium.accept_step();
-      if (scene.output.verbose)
-        log << "    F " << std::fixed << std::setprecision(5) << factor << ", t " << std::scientific
-            << std::setprecision(4) << t << (outcome.converged ? " converged" : " failed") << std::endl;
-      return outcome;
-    });
-  history.iterations += gravity.iterations;
-  history.value = history.reached ? factor : 0.0;
-  history.failed_at = factor;
-  return history;
+  const double minimum_step_fraction = std::ldexp(1.0, -static_cast<int>(scene.strength_reduction.rebuilt_trial_halvings));
+  const bool erodes = field != nullptr && time > 0;
+  RebuiltTrial<dim> trial;
+  ContinuationResult &result = trial.continuation;
+  result.failed_at = factor;
+
+  const typename TrialHistory<dim>::Record *known = history ? history->usable(factor, time) : nullptr;
+  if (known && !known->held)
+  {
+    trial.failed_before = true;
+    result.reason = known->reason + ": failed " +
+                    (known->time > 0 ? "on the way to " + time_text(known->time) : std::string("before erosion")) +
+                    " already";
+    trial.monitor = known->monitor;
+    trial.mechanism = known->mechanism;
+    return trial;
+  }
+  double reached = 0, step = erosion.first_step;
+  if (known)
+  {
+    equilibrium.resume_from(*known->state);
+    reached = known->time;
+    step = known->next_step;
+    trial.continued_from = known->time;
+  }
+  else
+  {
+    equilibrium.return_to_initial_state(reduced);
+    result = load_by_gravity(scene, equilibrium, reduced, minimum_step_fraction, log, scene.output.verbose);
+    result.failed_at = factor;
+  }
+  bool held = known != nullptr || result.reached;
+  if (held && erodes)
+    for (const double target : landing_times(erosion, time))
+    {
+      if (target <= reached)
+        continue;
+      const ContinuationResult segment = continue_parameter(
+        reached, target, step, std::max(erosion.minimum_step, minimum_step_fraction * erosion.first_step),
+        erosion.maximum_step, scene.solver.maximum_iterations / 4, [&](double t, double extrapolation) {
+          const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
+          if (outcome.converged)
+            equilibrium.accept_step();
+          if (scene.output.verbose)
+            log << "    F " << std::fixed << std::setprecision(5) << factor << ", t " << std::scientific
+                << std::setprecision(4) << t << (outcome.converged ? " converged" : " failed") << std::endl;
+          return outcome;
+        });
+      result.iterations += segment.iterations;
+      result.steps += segment.steps;
+      result.cutbacks += segment.cutbacks;
+      step = segment.next_step;
+      if (!segment.reached)
+      {
+        held = false;
+        result.reason = segment.reason;
+        break;
+      }
+      reached = target;
+    }
+  result.reached = held;
+  result.value = held ? factor : 0.0;
+  trial.monitor = equilibrium.monitor_displacement();
+  trial.mechanism = equilibrium.last_accepted_increment();
+  if (history)
+  {
+    typename TrialHistory<dim>::Record record;
+    record.factor = factor;
+    record.time = time;
+    record.held = held;
+    record.next_step = step;
+    record.reason = result.reason;
+    record.monitor = trial.monitor;
+    if (held)
+      record.state = equilibrium.take_snapshot();
+    else
+      record.mechanism = trial.mechanism;
+    history->store(std::move(record));
+  }
+  return trial;
 }
 }  // namespace
 
@@ -199,7 +287,8 @@ bool rebuilds_for_strength_reduction(const Scene &scene, const Equilibrium<dim> 
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log, const ErodedFractionField<dim> *field,
-                                        double time, std::optional<double> first_increment)
+                                        double time, std::optional<double> first_increment,
+                                        TrialHistory<dim> *history)
 {
   const StrengthReductionParameters &parameters = scene.strength_reduction;
   const bool rebuild = rebuilds_for_strength_reduction(scene, equilibrium);
@@ -215,14 +304,23 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
   {
     StrengthReductionTrial trial;
     trial.factor = std::min(next, parameters.maximum_factor);
+    std::optional<RebuiltTrial<dim>> rebuilt;
+    if (rebuild)
+      rebuilt = rebuild_with_reduced_strength(scene, equilibrium, trial.factor, field, time, history, log);
     const ContinuationResult ramp =
-      rebuild ? rebuild_with_reduced_strength(scene, equilibrium, trial.factor, field, time, log)
+      rebuild ? rebuilt->continuation
               : ramp_strength_reduction(scene, equilibrium, result.lower, trial.factor, reference_monitor, runaway, log);
     trial.iterations = ramp.iterations;
     trial.reached = std::max(ramp.value, result.lower);
-    trial.monitor_motion = (equilibrium.monitor_displacement() - reference_monitor).norm();
+    trial.monitor_motion =
+      ((rebuild ? rebuilt->monitor : equilibrium.monitor_displacement()) - reference_monitor).norm();
     trial.held = ramp.reached;
     trial.reason = ramp.reason;
+    if (rebuild)
+    {
+      trial.failed_before = rebuilt->failed_before;
+      trial.continued_from = rebuilt->continued_from;
+    }
     if (ramp.reached)
     {
       result.lower = trial.factor;
@@ -245,7 +343,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     {
       // The trial stopped where a step of less than the tolerance failed: that bounds F from above.
       result.upper = std::min(trial.factor, ramp.failed_at);
-      result.mechanism = equilibrium.last_accepted_increment();
+      result.mechanism = rebuild ? rebuilt->mechanism : equilibrium.last_accepted_increment();
       // The way to the failed trial may have passed factors that hold: they raise the lower end.
       if (ramp.value > result.lower)
       {
@@ -256,8 +354,11 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
       next = 0.5 * (result.lower + *result.upper);
     }
     log << "  F = " << std::fixed << std::setprecision(4) << trial.factor << ": "
-        << (trial.held ? "holds" : "fails (" + trial.reason + ")") << ", " << trial.iterations
-        << " iterations; bracket [" << result.lower << ", "
+        << (trial.held ? "holds" : "fails (" + trial.reason + ")") << ", " << trial.iterations << " iterations";
+    if (trial.continued_from)
+      log << ", going on from its state "
+          << (*trial.continued_from > 0 ? "at " + time_text(*trial.continued_from) : std::string("before erosion"));
+    log << "; bracket [" << result.lower << ", "
         << (result.upper ? std::to_string(*result.upper) : std::string("-")) << "]" << std::endl;
     result.trials.push_back(trial);
   }
@@ -273,11 +374,7 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
   const ErosionParameters &parameters = scene.erosion;
   ErosionResult result;
   // The steps land on every strength-reduction time, then on the end time.
-  std::vector<double> targets = parameters.strength_reduction_times;
-  std::sort(targets.begin(), targets.end());
-  targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
-  if (targets.empty() || targets.back() < parameters.end_time)
-    targets.push_back(parameters.end_time);
+  const std::vector<double> targets = landing_times(parameters, parameters.end_time);
 
   const dealii::Tensor<1, dim> start_monitor = equilibrium.monitor_displacement();
   double first_rate = -1, latest_rate = 0, step = parameters.first_step;
@@ -343,9 +440,11 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
 template std::optional<dealii::Tensor<1, 2>> apply_gravity(const Scene &, Equilibrium<2> &, dealii::ConditionalOStream &);
 template std::optional<dealii::Tensor<1, 3>> apply_gravity(const Scene &, Equilibrium<3> &, dealii::ConditionalOStream &);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<2> &, double, dealii::ConditionalOStream &,
-                                                 const ErodedFractionField<2> *, double, std::optional<double>);
+                                                 const ErodedFractionField<2> *, double, std::optional<double>,
+                                                 TrialHistory<2> *);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<3> &, double, dealii::ConditionalOStream &,
-                                                 const ErodedFractionField<3> *, double, std::optional<double>);
+                                                 const ErodedFractionField<3> *, double, std::optional<double>,
+                                                 TrialHistory<3> *);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<2> &);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<3> &);
 template ErosionResult erode(const Scene &, Equilibrium<2> &, const ErodedFractionField<2> &, dealii::ConditionalOStream &,

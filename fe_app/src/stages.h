@@ -5,6 +5,7 @@
 // after a failed one, and the stage stops when it would fall below its minimum.
 
 #include "equilibrium.h"
+#include "trial_history.h"
 
 #include <deal.II/base/conditional_ostream.h>
 
@@ -51,6 +52,8 @@ struct StrengthReductionTrial
   double monitor_motion = 0;   ///< |Δu| at the monitor since the reference [m]
   unsigned int iterations = 0;
   std::string reason;
+  bool failed_before = false;              ///< failed before at this F (TrialHistory): no solve
+  std::optional<double> continued_from;   ///< went on from the trial at this F for this time
 };
 
 struct StrengthReductionResult
@@ -69,12 +72,14 @@ struct StrengthReductionResult
 /// or rebuilds the state with the reduced strengths (Strength reduction/Path). The states and
 /// displacements are returned to where they were before. `gravity_motion` is the monitor's
 /// displacement under gravity, the scale of the runaway criterion of ramped trials. The first
-/// trial is 1 + `first_increment` (none: the scene's `First increment`).
+/// trial is 1 + `first_increment` (none: the scene's `First increment`). Rebuilt trials use and
+/// extend `history` when given (the run's reductions at successive times share one).
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log,
                                         const ErodedFractionField<dim> *field = nullptr, double time = 0,
-                                        std::optional<double> first_increment = std::nullopt);
+                                        std::optional<double> first_increment = std::nullopt,
+                                        TrialHistory<dim> *history = nullptr);
 /// Whether the scene's strength reduction rebuilds each trial's state (the path "rebuilt", or
 /// "auto" with a law that hardens to an asymptote).
 template <int dim>

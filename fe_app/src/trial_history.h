@@ -1,0 +1,69 @@
+#pragma once
+// What the rebuilt strength-reduction trials of a run found, for the reductions after them.
+// A rebuilt trial at F replays gravity and the erosion history with the reduced strengths and
+// lands on every strength-reduction time on its way, so the trial for a later time begins, step
+// for step, with the trial at the same F for an earlier one. A later trial at that F therefore
+// goes on from the state where the earlier one stopped, and an F that found no equilibrium on
+// the way to an earlier time fails again without a solve: the answers of rebuilding every trial
+// from the initial state, for the cost of the new part of the history only.
+
+#include "equilibrium.h"
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace suffusion::fe
+{
+template <int dim>
+class TrialHistory
+{
+public:
+  struct Record
+  {
+    double factor = 0;
+    double time = 0;        ///< the time the trial was to reach (0: gravity only)
+    bool held = false;      ///< equilibrium all the way to `time`
+    double next_step = 0;   ///< where it held: the erosion step a continuation from `time` takes
+    std::string reason;     ///< where it failed: why
+    dealii::Tensor<1, dim> monitor;  ///< the monitor's displacement at its last converged step
+    /// Where it held: every point's state at `time`.
+    std::optional<typename Equilibrium<dim>::Snapshot> state;
+    /// Where it failed: the mechanism, the last converged increment on its way.
+    typename Equilibrium<dim>::Vector mechanism;
+  };
+
+  /// The record at F that a trial to `time` can use instead of starting over: one that held at
+  /// or before `time` (the trial goes on from its state), or one that failed on the way to a
+  /// time at or before it (the trial fails again). None otherwise.
+  const Record *usable(double factor, double time) const
+  {
+    for (const Record &record : records_)
+      if (same_factor(record.factor, factor) && record.time <= time)
+        return &record;
+    return nullptr;
+  }
+
+  /// Keeps what a trial found, in place of the record at the same F.
+  void store(Record record)
+  {
+    for (Record &kept : records_)
+      if (same_factor(kept.factor, record.factor))
+      {
+        kept = std::move(record);
+        return;
+      }
+    records_.push_back(std::move(record));
+  }
+
+  std::size_t size() const { return records_.size(); }
+
+private:
+  /// The bisections of a run halve the same brackets, so a factor they share is the same sum
+  /// of the same numbers; the margin is for the round-off of a different order of additions.
+  static bool same_factor(double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }
+
+  std::vector<Record> records_;
+};
+}  // namespace suffusion::fe

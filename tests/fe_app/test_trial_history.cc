@@ -1,0 +1,86 @@
+// The rebuilt strength-reduction trials of a run, shared between its reductions (TrialHistory):
+// a trial at F for a later erosion time goes on from the trial at F for an earlier one, and an F
+// that failed earlier fails again without a solve. That must give the answers of rebuilding every
+// trial from the initial state, for fewer Newton iterations.
+
+#include "problem.h"
+#include "stages.h"
+
+#include <deal.II/base/conditional_ostream.h>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+using namespace suffusion::fe;
+
+namespace
+{
+unsigned int iterations(const StrengthReductionResult &reduction)
+{
+  unsigned int sum = 0;
+  for (const StrengthReductionTrial &trial : reduction.trials)
+    sum += trial.iterations;
+  return sum;
+}
+}  // namespace
+
+TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterations)
+{
+  Problem<2> problem(SUFFUSION_TEST_SCENES "/dike_toe_fos_coarse.prm");
+  const Scene &scene = problem.scene;
+  Equilibrium<2> &equilibrium = *problem.equilibrium;
+  std::ostringstream discarded;
+  dealii::ConditionalOStream log(discarded, true);
+  const auto gravity = apply_gravity(scene, equilibrium, log);
+  ASSERT_TRUE(gravity);
+
+  TrialHistory<2> history;
+  const StrengthReductionResult before =
+    reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, 0.0, std::nullopt, &history);
+  EXPECT_EQ(history.size(), before.trials.size());
+  std::optional<StrengthReductionResult> reused, rebuilt;
+  dealii::Tensor<1, 2> monitor_before, monitor_after;
+  const ErosionResult erosion = erode(
+    scene, equilibrium, problem.eroded_fraction, log, [](const ErosionRecord &) {}, [&](double time) {
+      monitor_before = equilibrium.monitor_displacement();
+      reused = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time,
+                               std::nullopt, &history);
+      rebuilt = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time);
+      monitor_after = equilibrium.monitor_displacement();
+    });
+  ASSERT_TRUE(erosion.completed) << discarded.str();
+  ASSERT_TRUE(reused && rebuilt);
+  // The erosion goes on from the state the reductions found.
+  EXPECT_EQ(monitor_before, monitor_after);
+
+  // One rank, the same steps from the same states: the same numbers, not nearly.
+  EXPECT_EQ(reused->lower, rebuilt->lower);
+  EXPECT_EQ(reused->upper, rebuilt->upper);
+  ASSERT_EQ(reused->trials.size(), rebuilt->trials.size());
+  unsigned int continued = 0, failed_before = 0;
+  for (std::size_t i = 0; i < reused->trials.size(); ++i)
+  {
+    const StrengthReductionTrial &a = reused->trials[i], &b = rebuilt->trials[i];
+    SCOPED_TRACE("F = " + std::to_string(a.factor));
+    EXPECT_EQ(a.factor, b.factor);
+    EXPECT_EQ(a.held, b.held);
+    EXPECT_NEAR(a.monitor_motion, b.monitor_motion, 1e-12 + 1e-9 * b.monitor_motion);
+    EXPECT_FALSE(b.continued_from || b.failed_before);
+    if (a.continued_from)
+    {
+      continued += a.held ? 1 : 0;
+      EXPECT_EQ(*a.continued_from, 0.0);
+      EXPECT_LT(a.iterations, b.iterations);
+    }
+    if (a.failed_before)
+    {
+      ++failed_before;
+      EXPECT_FALSE(a.held);
+      EXPECT_EQ(a.iterations, 0u);
+    }
+  }
+  EXPECT_GT(continued, 0u) << "no trial went on to t = 0.05 from its state before erosion";
+  EXPECT_GT(failed_before, 0u);
+  EXPECT_LT(iterations(*reused), iterations(*rebuilt));
+}
