@@ -318,7 +318,12 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   std::vector<material::MaterialState *> end(n_points);
   std::vector<Matrix6> tangents(n_points);
   using Strain = StrainSpace<dim>;
-  std::vector<typename Strain::Vector> shape_strain(dofs_per_cell), tangent_shape_strain(dofs_per_cell);
+  // The strains of the shape functions as the columns of B: the cell matrix is the sum over the
+  // points of Bᵀ (D JxW) B, one matrix product each (81 × 6 × 81 for Q2 in 3D), which Eigen
+  // vectorises; a double loop over the dof pairs was the larger part of a 3D assembly.
+  using ShapeStrains = Eigen::Matrix<double, Strain::size, Eigen::Dynamic>;
+  ShapeStrains shape_strain(Strain::size, dofs_per_cell), tangent_shape_strain(Strain::size, dofs_per_cell);
+  Eigen::MatrixXd stiffness(dofs_per_cell, dofs_per_cell);
   std::vector<unsigned int> shape_component(dofs_per_cell);
   for (unsigned int i = 0; i < dofs_per_cell; ++i)
     shape_component[i] = fe_.system_to_component_index(i).first;
@@ -354,7 +359,7 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
       break;
     }
 
-    cell_matrix = 0;
+    stiffness.setZero();
     cell_rhs = 0;
     for (unsigned int q = 0; q < n_points; ++q)
     {
@@ -366,24 +371,24 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
       const typename Strain::Vector stress = Strain::restrict(total_stress);
       const double unit_weight = request.gravity_factor * data[q]->unit_weight;
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
-        shape_strain[i] = Strain::shape_strain(shape_component[i], fe_values.shape_grad(i, q));
+        shape_strain.col(i) = Strain::shape_strain(shape_component[i], fe_values.shape_grad(i, q));
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
       {
         // Unbalanced force F_ext − F_int. In the laws' convention the internal work is
         // σ_m · ε_m(φ_i): both signs flip, so it equals deal.II's σ : ε(φ_i).
         cell_rhs(i) += (fe_values.shape_value(i, q) * unit_weight * gravity[shape_component[i]] -
-                        shape_strain[i].dot(stress)) * JxW;
+                        shape_strain.col(i).dot(stress)) * JxW;
       }
       if (tangent)
       {
-        const typename Strain::Matrix tangent_part = Strain::restrict(tangents[q]);
-        for (unsigned int j = 0; j < dofs_per_cell; ++j)
-          tangent_shape_strain[j] = tangent_part * shape_strain[j];
-        for (unsigned int i = 0; i < dofs_per_cell; ++i)
-          for (unsigned int j = 0; j < dofs_per_cell; ++j)
-            cell_matrix(i, j) += shape_strain[i].dot(tangent_shape_strain[j]) * JxW;
+        tangent_shape_strain.noalias() = (JxW * Strain::restrict(tangents[q])) * shape_strain;
+        stiffness.noalias() += shape_strain.transpose() * tangent_shape_strain;
       }
     }
+    if (tangent)
+      for (unsigned int i = 0; i < dofs_per_cell; ++i)
+        for (unsigned int j = 0; j < dofs_per_cell; ++j)
+          cell_matrix(i, j) = stiffness(i, j);
     add_surface_loads(cell, request.gravity_factor, face_values, cell_rhs);
     cell->get_dof_indices(dof_indices);
     if (tangent)
@@ -470,25 +475,33 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
   {
     // The tangent of non-associated plasticity is not symmetric: GMRES, with ML's smoothed
     // aggregation on the rigid-body modes as near-null space.
-    dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
-    data.elliptic = true;
-    data.higher_order_elements = fe_.degree > 1;
-    data.smoother_sweeps = 2;
-    data.aggregation_threshold = 0.02;
-    Teuchos::ParameterList parameters;
-    std::unique_ptr<Epetra_MultiVector> translations;
-    data.set_parameters(parameters, translations, system_matrix_);
-    const std::unique_ptr<Epetra_MultiVector> modes =
-      rigid_body_modes(dof_handler_, locally_owned_, system_matrix_.trilinos_matrix().RowMap());
-    parameters.set("null space: type", "pre-computed");
-    parameters.set("null space: dimension", modes->NumVectors());
-    parameters.set("null space: vectors", modes->Values());
-    dealii::TrilinosWrappers::PreconditionAMG preconditioner;
-    preconditioner.initialize(system_matrix_, parameters);
+    if (!preconditioner_ || new_step_ || last_linear_iterations_ > 2 * preconditioner_first_iterations_)
+    {
+      dealii::TrilinosWrappers::PreconditionAMG::AdditionalData data;
+      data.elliptic = true;
+      data.higher_order_elements = fe_.degree > 1;
+      data.smoother_sweeps = 2;
+      data.aggregation_threshold = 0.02;
+      Teuchos::ParameterList parameters;
+      std::unique_ptr<Epetra_MultiVector> translations;
+      data.set_parameters(parameters, translations, system_matrix_);
+      if (!rigid_body_modes_)
+        rigid_body_modes_ = rigid_body_modes(dof_handler_, locally_owned_, system_matrix_.trilinos_matrix().RowMap());
+      parameters.set("null space: type", "pre-computed");
+      parameters.set("null space: dimension", rigid_body_modes_->NumVectors());
+      parameters.set("null space: vectors", rigid_body_modes_->Values());
+      preconditioner_ = std::make_unique<dealii::TrilinosWrappers::PreconditionAMG>();
+      preconditioner_->initialize(system_matrix_, parameters);
+      preconditioner_first_iterations_ = 0;
+      new_step_ = false;
+    }
     dealii::SolverControl control(2000, 1e-10 * system_rhs_.l2_norm());
     dealii::SolverGMRES<Vector> solver(control, dealii::SolverGMRES<Vector>::AdditionalData(200));
-    solver.solve(system_matrix_, correction, system_rhs_, preconditioner);
-    linear_iterations_total_ += control.last_step();
+    solver.solve(system_matrix_, correction, system_rhs_, *preconditioner_);
+    last_linear_iterations_ = control.last_step();
+    if (preconditioner_first_iterations_ == 0)
+      preconditioner_first_iterations_ = std::max(last_linear_iterations_, 1u);
+    linear_iterations_total_ += last_linear_iterations_;
   }
   constraints_.distribute(correction);
   timings_.linear_solve += seconds_since(start_time);
@@ -499,6 +512,7 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
 {
   StepOutcome outcome;
   increment_ = 0;
+  new_step_ = true;
   bool accepted = false;
   if (extrapolation > 0)
   {

@@ -26,6 +26,11 @@
 
 class Amesos_BaseSolver;
 class Epetra_LinearProblem;
+class Epetra_MultiVector;
+namespace dealii::TrilinosWrappers
+{
+class PreconditionAMG;
+}
 
 namespace suffusion::fe
 {
@@ -182,6 +187,13 @@ private:
   /// the analysis (ordering, symbolic factorisation) is done once and each solve refactors only.
   std::unique_ptr<Epetra_LinearProblem> linear_problem_;
   std::unique_ptr<Amesos_BaseSolver> direct_solver_;
+  /// GMRES's smoothed-aggregation preconditioner, built on the first tangent of a step and kept
+  /// for its later Newton iterations (their tangents differ little; its setup costs several
+  /// solves in 3D), unless a solve needs twice the iterations of the first one with it.
+  std::unique_ptr<dealii::TrilinosWrappers::PreconditionAMG> preconditioner_;
+  std::unique_ptr<Epetra_MultiVector> rigid_body_modes_;
+  bool new_step_ = true;
+  unsigned int preconditioner_first_iterations_ = 0, last_linear_iterations_ = 0;
 };
 
 }  // namespace suffusion::fe
