@@ -461,6 +461,10 @@ Table erosion_factor_of_safety_table()
                         })});
   const Scene shipped = scene_with(default_scene);
   table.rows.push_back({"h = 1 m (the scene as shipped)", shipped});
+  // The same answers at a higher cost: every trial rebuilt from the initial state.
+  table.rows.push_back({"h = 1 m, trials not shared between the reductions", scene_with(default_scene, [](Scene &scene) {
+                          scene.strength_reduction.reuse_trials = false;
+                        })});
   // What the failing trials cost and what the FoS moves by: Newton giving up on a cycling
   // residual (Solver/Stall iterations, 0: off), and fewer halvings of the rebuilt trials' steps.
   for (const unsigned int stall : {0u, 6u})

@@ -150,7 +150,9 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 
   // Gravity loading starts from the intact soil: erosion begins after it.
   log << "Stage: gravity loading" << std::endl;
-  const auto gravity_motion = apply_gravity(scene, equilibrium, log);
+  // A rebuilt trial may take steps as small as the run took to the state it assesses.
+  SmallestSteps run_steps;
+  const auto gravity_motion = apply_gravity(scene, equilibrium, log, &run_steps.gravity);
   unsigned int counter = 0;
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
   std::string mechanism_caption;
@@ -166,7 +168,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         << ")" << std::endl;
     const StrengthReductionResult reduction = reduce_strength(
       scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time,
-      first_increment, scene.strength_reduction.reuse_trials ? &trial_history : nullptr);
+      first_increment, scene.strength_reduction.reuse_trials ? &trial_history : nullptr, run_steps);
     const double fos = reduction.factor_of_safety();
     log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
@@ -218,6 +220,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         scene, equilibrium, eroded_fraction, log,
         [&](const ErosionRecord &record) {
           stability.add(record);
+          run_steps.erosion = std::min(run_steps.erosion, record.step);
           if (scene.output.write_vtu && ++accepted % scene.erosion.output_every == 0)
             write_solution(equilibrium, output_directory, counter++, std::nullopt);
         },

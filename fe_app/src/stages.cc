@@ -46,6 +46,7 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
     {
       ++result.steps;
       step = next - result.value;
+      result.smallest_step = std::min(result.smallest_step, step);
       last_step = step;
       result.value = next;
       if (outcome.iterations <= easy_iterations)
@@ -171,17 +172,26 @@ struct RebuiltTrial
 template <int dim>
 RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double factor,
                                                 const ErodedFractionField<dim> *field, double time,
-                                                TrialHistory<dim> *history, dealii::ConditionalOStream &log)
+                                                TrialHistory<dim> *history, const SmallestSteps &run_steps,
+                                                dealii::ConditionalOStream &log)
 {
   const MaterialSet reduced = equilibrium.materials().with_strength_reduced(factor);
   const ErosionParameters &erosion = scene.erosion;
-  const double minimum_step_fraction = std::ldexp(1.0, -static_cast<int>(scene.strength_reduction.rebuilt_trial_halvings));
+  // The trial's steps may halve `Rebuilt trial halvings` times below the first, or further down
+  // to the smallest the run itself took (never below the run's own minimum).
+  const double halved = std::ldexp(1.0, -static_cast<int>(scene.strength_reduction.rebuilt_trial_halvings));
+  const double gravity_first_step = 1.0 / scene.gravity.increments;
+  const double minimum_gravity_step = std::max(std::min(halved * gravity_first_step, run_steps.gravity),
+                                               scene.solver.minimum_step_fraction * gravity_first_step);
+  const double minimum_erosion_step =
+    std::max(std::min(halved * erosion.first_step, run_steps.erosion), erosion.minimum_step);
   const bool erodes = field != nullptr && time > 0;
   RebuiltTrial<dim> trial;
   ContinuationResult &result = trial.continuation;
   result.failed_at = factor;
 
-  const typename TrialHistory<dim>::Record *known = history ? history->usable(factor, time) : nullptr;
+  const typename TrialHistory<dim>::Record *known =
+    history ? history->usable(factor, time, minimum_gravity_step, minimum_erosion_step) : nullptr;
   if (known && !known->held)
   {
     trial.failed_before = true;
@@ -203,7 +213,8 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
   else
   {
     equilibrium.return_to_initial_state(reduced);
-    result = load_by_gravity(scene, equilibrium, reduced, minimum_step_fraction, log, scene.output.verbose);
+    result = load_by_gravity(scene, equilibrium, reduced, minimum_gravity_step / gravity_first_step, log,
+                             scene.output.verbose);
     result.failed_at = factor;
   }
   bool held = known != nullptr || result.reached;
@@ -213,8 +224,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
       if (target <= reached)
         continue;
       const ContinuationResult segment = continue_parameter(
-        reached, target, step, std::max(erosion.minimum_step, minimum_step_fraction * erosion.first_step),
-        erosion.maximum_step, scene.solver.maximum_iterations / 4, [&](double t, double extrapolation) {
+        reached, target, step, minimum_erosion_step, erosion.maximum_step, scene.solver.maximum_iterations / 4, [&](double t, double extrapolation) {
           const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
           if (outcome.converged)
             equilibrium.accept_step();
@@ -246,6 +256,8 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     record.time = time;
     record.held = held;
     record.next_step = step;
+    record.minimum_gravity_step = minimum_gravity_step;
+    record.minimum_erosion_step = minimum_erosion_step;
     record.reason = result.reason;
     record.monitor = trial.monitor;
     if (held)
@@ -260,10 +272,12 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
 
 template <int dim>
 std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibrium<dim> &equilibrium,
-                                                     dealii::ConditionalOStream &log)
+                                                     dealii::ConditionalOStream &log, double *smallest_step)
 {
   const ContinuationResult result =
     load_by_gravity(scene, equilibrium, equilibrium.materials(), scene.solver.minimum_step_fraction, log, true);
+  if (smallest_step)
+    *smallest_step = result.smallest_step;
   if (!result.reached)
   {
     log << "Gravity: no equilibrium beyond " << result.value << " of the self weight" << std::endl;
@@ -288,7 +302,7 @@ template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log, const ErodedFractionField<dim> *field,
                                         double time, std::optional<double> first_increment,
-                                        TrialHistory<dim> *history)
+                                        TrialHistory<dim> *history, const SmallestSteps &run_steps)
 {
   const StrengthReductionParameters &parameters = scene.strength_reduction;
   const bool rebuild = rebuilds_for_strength_reduction(scene, equilibrium);
@@ -306,7 +320,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     trial.factor = std::min(next, parameters.maximum_factor);
     std::optional<RebuiltTrial<dim>> rebuilt;
     if (rebuild)
-      rebuilt = rebuild_with_reduced_strength(scene, equilibrium, trial.factor, field, time, history, log);
+      rebuilt = rebuild_with_reduced_strength(scene, equilibrium, trial.factor, field, time, history, run_steps, log);
     const ContinuationResult ramp =
       rebuild ? rebuilt->continuation
               : ramp_strength_reduction(scene, equilibrium, result.lower, trial.factor, reference_monitor, runaway, log);
@@ -407,6 +421,7 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
           ErosionRecord record;
           record.time = time;
           record.fe_max = fe_max;
+          record.step = dt;
           for (unsigned int d = 0; d < dim; ++d)
             record.monitor[d] = monitor[d];
           record.iterations = outcome.iterations;
@@ -437,14 +452,16 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
   return result;
 }
 
-template std::optional<dealii::Tensor<1, 2>> apply_gravity(const Scene &, Equilibrium<2> &, dealii::ConditionalOStream &);
-template std::optional<dealii::Tensor<1, 3>> apply_gravity(const Scene &, Equilibrium<3> &, dealii::ConditionalOStream &);
+template std::optional<dealii::Tensor<1, 2>> apply_gravity(const Scene &, Equilibrium<2> &, dealii::ConditionalOStream &,
+                                                           double *);
+template std::optional<dealii::Tensor<1, 3>> apply_gravity(const Scene &, Equilibrium<3> &, dealii::ConditionalOStream &,
+                                                           double *);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<2> &, double, dealii::ConditionalOStream &,
                                                  const ErodedFractionField<2> *, double, std::optional<double>,
-                                                 TrialHistory<2> *);
+                                                 TrialHistory<2> *, const SmallestSteps &);
 template StrengthReductionResult reduce_strength(const Scene &, Equilibrium<3> &, double, dealii::ConditionalOStream &,
                                                  const ErodedFractionField<3> *, double, std::optional<double>,
-                                                 TrialHistory<3> *);
+                                                 TrialHistory<3> *, const SmallestSteps &);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<2> &);
 template bool rebuilds_for_strength_reduction(const Scene &, const Equilibrium<3> &);
 template ErosionResult erode(const Scene &, Equilibrium<2> &, const ErodedFractionField<2> &, dealii::ConditionalOStream &,

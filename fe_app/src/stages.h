@@ -10,6 +10,7 @@
 #include <deal.II/base/conditional_ostream.h>
 
 #include <array>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -24,6 +25,7 @@ struct ContinuationResult
   double failed_at = 0;  ///< the value of the last failed attempt, when not reached
   double next_step = 0;  ///< the step a continuation from here would take
   unsigned int steps = 0, cutbacks = 0, iterations = 0;
+  double smallest_step = HUGE_VAL;  ///< of the accepted steps
   std::string reason;    ///< why the last attempt failed, when not reached
 };
 
@@ -39,10 +41,22 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
                                       const std::function<StepOutcome(double, double)> &attempt);
 
 /// Gravity loading from zero in the scene's increments; then the displacements are reset.
-/// Returns the monitor displacement under gravity (before the reset) when it converged.
+/// Returns the monitor displacement under gravity (before the reset) when it converged, and sets
+/// `smallest_step` (when given) to the smallest gravity step it took.
 template <int dim>
 std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibrium<dim> &equilibrium,
-                                                     dealii::ConditionalOStream &log);
+                                                     dealii::ConditionalOStream &log,
+                                                     double *smallest_step = nullptr);
+
+/// The smallest steps the run took to reach the state a strength reduction assesses. A rebuilt
+/// trial may go as small as that, whatever its `Rebuilt trial halvings`: at F → 1 it must be
+/// able to repeat the run, or the FoS just before an erosion stop would measure the trials' step
+/// limit instead of the margin (the 3D bay's run needed 1/32 of its first erosion step at once).
+struct SmallestSteps
+{
+  double gravity = HUGE_VAL;  ///< as a fraction of the self weight
+  double erosion = HUGE_VAL;  ///< in t
+};
 
 struct StrengthReductionTrial
 {
@@ -79,7 +93,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
                                         dealii::ConditionalOStream &log,
                                         const ErodedFractionField<dim> *field = nullptr, double time = 0,
                                         std::optional<double> first_increment = std::nullopt,
-                                        TrialHistory<dim> *history = nullptr);
+                                        TrialHistory<dim> *history = nullptr, const SmallestSteps &run_steps = {});
 /// Whether the scene's strength reduction rebuilds each trial's state (the path "rebuilt", or
 /// "auto" with a law that hardens to an asymptote).
 template <int dim>
@@ -89,6 +103,7 @@ struct ErosionRecord
 {
   double time = 0, fe_max = 0;
   std::array<double, 3> monitor{};  ///< the monitor's displacement since gravity loading [m]
+  double step = 0;                  ///< in t, from the last accepted step
   unsigned int iterations = 0;
 };
 

@@ -26,6 +26,9 @@ public:
     double time = 0;        ///< the time the trial was to reach (0: gravity only)
     bool held = false;      ///< equilibrium all the way to `time`
     double next_step = 0;   ///< where it held: the erosion step a continuation from `time` takes
+    /// Its smallest allowed gravity and erosion steps: a failure says nothing about a trial that
+    /// may go smaller.
+    double minimum_gravity_step = 0, minimum_erosion_step = 0;
     std::string reason;     ///< where it failed: why
     dealii::Tensor<1, dim> monitor;  ///< the monitor's displacement at its last converged step
     /// Where it held: every point's state at `time`.
@@ -34,13 +37,16 @@ public:
     typename Equilibrium<dim>::Vector mechanism;
   };
 
-  /// The record at F that a trial to `time` can use instead of starting over: one that held at
-  /// or before `time` (the trial goes on from its state), or one that failed on the way to a
-  /// time at or before it (the trial fails again). None otherwise.
-  const Record *usable(double factor, double time) const
+  /// The record at F that a trial to `time` with these smallest steps can use instead of
+  /// starting over: one that held at or before `time` (the trial goes on from its state), or one
+  /// that failed on the way to a time at or before it with steps no larger (the trial fails
+  /// again). None otherwise.
+  const Record *usable(double factor, double time, double minimum_gravity_step, double minimum_erosion_step) const
   {
     for (const Record &record : records_)
-      if (same_factor(record.factor, factor) && record.time <= time)
+      if (same_factor(record.factor, factor) && record.time <= time &&
+          (record.held || (record.minimum_gravity_step <= minimum_gravity_step &&
+                           record.minimum_erosion_step <= minimum_erosion_step)))
         return &record;
     return nullptr;
   }
