@@ -314,7 +314,9 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
   double increment = first_increment.value_or(parameters.first_increment);
   double next = 1 + increment;
 
-  while (!result.upper || *result.upper - result.lower > 2 * parameters.tolerance)
+  // A bracket as wide as twice the tolerance is narrow enough: the margin is for its round-off
+  // (1.1 − 1.0 exceeds 0.1 in binary).
+  while (!result.upper || *result.upper - result.lower > 2 * parameters.tolerance * (1 + 1e-12))
   {
     StrengthReductionTrial trial;
     trial.factor = std::min(next, parameters.maximum_factor);
