@@ -178,7 +178,8 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
                         {"iterations", trial.iterations}, {"monitor_motion", trial.monitor_motion},
                         {"reason", trial.reason}, {"failed_before", trial.failed_before},
                         {"continued_from", trial.continued_from ? nlohmann::json(*trial.continued_from)
-                                                                : nlohmann::json()}});
+                                                                : nlohmann::json()},
+                        {"time_reached", trial.time_reached ? nlohmann::json(*trial.time_reached) : nlohmann::json()}});
     summary["fos_at"].push_back(
       {{"t", time}, {"fe_max", fe_max}, {"fos", fos}, {"label", label},
        {"bracket", {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()}},

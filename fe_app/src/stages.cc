@@ -163,6 +163,7 @@ struct RebuiltTrial
   typename Equilibrium<dim>::Vector mechanism;    ///< the last converged increment
   bool failed_before = false;                      ///< it failed before: no solve this time
   std::optional<double> continued_from;           ///< the time of the earlier trial it went on from
+  std::optional<double> time_reached;             ///< of its last converged step (none: gravity failed)
 };
 
 /// A trial F reached by rebuilding the state with the reduced strengths: from the initial
@@ -199,6 +200,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
                     (known->time > 0 ? "on the way to " + time_text(known->time) : std::string("before erosion")) +
                     " already";
     trial.monitor = known->monitor;
+    trial.time_reached = known->time_reached;
     trial.mechanism = known->mechanism;
     return trial;
   }
@@ -218,6 +220,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     result.failed_at = factor;
   }
   bool held = known != nullptr || result.reached;
+  const bool through_gravity = held;
   if (held && erodes)
     for (const double target : landing_times(erosion, time))
     {
@@ -241,10 +244,13 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
       {
         held = false;
         result.reason = segment.reason;
+        reached = segment.value;
         break;
       }
       reached = target;
     }
+  if (through_gravity)
+    trial.time_reached = reached;
   result.reached = held;
   result.value = held ? factor : 0.0;
   trial.monitor = equilibrium.monitor_displacement();
@@ -260,6 +266,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     record.minimum_erosion_step = minimum_erosion_step;
     record.reason = result.reason;
     record.monitor = trial.monitor;
+    record.time_reached = trial.time_reached;
     if (held)
       record.state = equilibrium.take_snapshot();
     else
@@ -336,6 +343,8 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     {
       trial.failed_before = rebuilt->failed_before;
       trial.continued_from = rebuilt->continued_from;
+      if (field != nullptr && time > 0)
+        trial.time_reached = rebuilt->time_reached;
     }
     if (ramp.reached)
     {
@@ -369,8 +378,14 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
       equilibrium.return_to_reference();
       next = 0.5 * (result.lower + *result.upper);
     }
+    // Where a trial through the erosion history stopped: a trial that fails early measures the
+    // start of erosion, not the state it was asked about.
+    std::string where;
+    if (!trial.held && field != nullptr && time > 0)
+      where = trial.time_reached ? " past " + time_text(*trial.time_reached) : std::string(" under gravity");
     log << "  F = " << std::fixed << std::setprecision(4) << trial.factor << ": "
-        << (trial.held ? "holds" : "fails (" + trial.reason + ")") << ", " << trial.iterations << " iterations";
+        << (trial.held ? "holds" : "fails" + where + " (" + trial.reason + ")") << ", " << trial.iterations
+        << " iterations";
     if (trial.continued_from)
       log << ", going on from its state "
           << (*trial.continued_from > 0 ? "at " + time_text(*trial.continued_from) : std::string("before erosion"));

@@ -68,6 +68,9 @@ struct StrengthReductionTrial
   std::string reason;
   bool failed_before = false;              ///< failed before at this F (TrialHistory): no solve
   std::optional<double> continued_from;   ///< went on from the trial at this F for this time
+  /// A rebuilt trial through the erosion history: the time of its last converged step (none:
+  /// it failed under gravity).
+  std::optional<double> time_reached;
 };
 
 struct StrengthReductionResult

@@ -31,6 +31,7 @@ public:
     double minimum_gravity_step = 0, minimum_erosion_step = 0;
     std::string reason;     ///< where it failed: why
     dealii::Tensor<1, dim> monitor;  ///< the monitor's displacement at its last converged step
+    std::optional<double> time_reached;  ///< the time of that step (none: gravity failed)
     /// Where it held: every point's state at `time`.
     std::optional<typename Equilibrium<dim>::Snapshot> state;
     /// Where it failed: the mechanism, the last converged increment on its way.

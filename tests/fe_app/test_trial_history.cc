@@ -65,6 +65,7 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
     SCOPED_TRACE("F = " + std::to_string(a.factor));
     EXPECT_EQ(a.factor, b.factor);
     EXPECT_EQ(a.held, b.held);
+    EXPECT_EQ(a.time_reached, b.time_reached);  // where a failed trial stopped (none: under gravity)
     EXPECT_NEAR(a.monitor_motion, b.monitor_motion, 1e-12 + 1e-9 * b.monitor_motion);
     EXPECT_FALSE(b.continued_from || b.failed_before);
     if (a.continued_from)
