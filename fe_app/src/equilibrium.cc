@@ -600,7 +600,7 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
 template <int dim>
 void Equilibrium<dim>::accept_step()
 {
-  for_each_point([](QuadraturePointData &point) { point.converged->assign(*point.trial); });
+  for_each_point(*this, [](QuadraturePointData &point) { point.converged->assign(*point.trial); });
   displacement_ += increment_;
   displacement_ghosted_ = displacement_;
   last_accepted_increment_ = increment_;
@@ -615,22 +615,12 @@ void Equilibrium<dim>::reset_displacement()
 }
 
 template <int dim>
-template <typename PointAction>
-void Equilibrium<dim>::for_each_point(const PointAction &action)
+template <typename Self, typename PointAction>
+void Equilibrium<dim>::for_each_point(Self &self, const PointAction &action)
 {
-  for (const auto &cell : triangulation_.active_cell_iterators())
+  for (const auto &cell : self.triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
-        action(*data);
-}
-
-template <int dim>
-template <typename PointAction>
-void Equilibrium<dim>::for_each_point(const PointAction &action) const
-{
-  for (const auto &cell : triangulation_.active_cell_iterators())
-    if (cell->is_locally_owned())
-      for (const auto &data : point_data_.get_data(cell))
+      for (const auto &data : self.point_data_.get_data(cell))
         action(*data);
 }
 
@@ -638,7 +628,7 @@ template <int dim>
 typename Equilibrium<dim>::Snapshot Equilibrium<dim>::take_snapshot() const
 {
   Snapshot snapshot;
-  for_each_point([&snapshot](const QuadraturePointData &point) { snapshot.states.push_back(point.converged->clone()); });
+  for_each_point(*this, [&snapshot](const QuadraturePointData &point) { snapshot.states.push_back(point.converged->clone()); });
   snapshot.displacement = displacement_;
   snapshot.last_accepted_increment = last_accepted_increment_;
   return snapshot;
@@ -648,7 +638,7 @@ template <int dim>
 void Equilibrium<dim>::resume_from(const Snapshot &snapshot)
 {
   std::size_t index = 0;
-  for_each_point([&](QuadraturePointData &point) {
+  for_each_point(*this, [&](QuadraturePointData &point) {
     point.converged->assign(*snapshot.states.at(index));
     point.trial->assign(*snapshot.states.at(index));
     ++index;
@@ -662,7 +652,7 @@ void Equilibrium<dim>::resume_from(const Snapshot &snapshot)
 template <int dim>
 void Equilibrium<dim>::remember_reference()
 {
-  for_each_point([](QuadraturePointData &point) { point.reference->assign(*point.converged); });
+  for_each_point(*this, [](QuadraturePointData &point) { point.reference->assign(*point.converged); });
   reference_displacement_ = displacement_;
 }
 
@@ -675,7 +665,7 @@ void Equilibrium<dim>::return_to_reference()
 template <int dim>
 void Equilibrium<dim>::save()
 {
-  for_each_point([](QuadraturePointData &point) { point.saved->assign(*point.converged); });
+  for_each_point(*this, [](QuadraturePointData &point) { point.saved->assign(*point.converged); });
   saved_displacement_ = displacement_;
   saved_increment_ = last_accepted_increment_;
 }
@@ -691,7 +681,7 @@ template <int dim>
 void Equilibrium<dim>::go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy,
                                   const Vector &displacement)
 {
-  for_each_point([copy](QuadraturePointData &point) {
+  for_each_point(*this, [copy](QuadraturePointData &point) {
     point.converged->assign(*(point.*copy));
     point.trial->assign(*(point.*copy));
   });

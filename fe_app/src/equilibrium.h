@@ -93,7 +93,7 @@ public:
   void restore();
   /// A copy of the converged state of every locally owned point, the displacement and the last
   /// accepted increment: where a rebuilt strength-reduction trial stopped, so that a later trial
-  /// at the same factor goes on from there (RebuiltTrialHistory).
+  /// at the same factor goes on from there (TrialHistory).
   struct Snapshot
   {
     std::vector<std::unique_ptr<material::MaterialState>> states;
@@ -142,11 +142,10 @@ public:
   const dealii::IndexSet &locally_relevant_dofs() const { return locally_relevant_; }
 
 private:
-  /// `action(point)` for every quadrature point of the locally owned cells.
-  template <typename PointAction>
-  void for_each_point(const PointAction &action);
-  template <typename PointAction>
-  void for_each_point(const PointAction &action) const;
+  /// `action(point)` for every quadrature point of the locally owned cells of `self` (this
+  /// equilibrium, const or not: the points are const where it is).
+  template <typename Self, typename PointAction>
+  static void for_each_point(Self &self, const PointAction &action);
   /// Converged and trial states from one of the copies, the displacement from `displacement`.
   void go_back_to(std::unique_ptr<material::MaterialState> QuadraturePointData::*copy, const Vector &displacement);
   void setup_constraints();

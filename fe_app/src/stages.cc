@@ -313,6 +313,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
 {
   const StrengthReductionParameters &parameters = scene.strength_reduction;
   const bool rebuild = rebuilds_for_strength_reduction(scene, equilibrium);
+  const bool eroded = field != nullptr && time > 0;  // rebuilt trials replay an erosion history
   StrengthReductionResult result;
   equilibrium.save();
   equilibrium.remember_reference();
@@ -343,7 +344,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     {
       trial.failed_before = rebuilt->failed_before;
       trial.continued_from = rebuilt->continued_from;
-      if (field != nullptr && time > 0)
+      if (eroded)
         trial.time_reached = rebuilt->time_reached;
     }
     if (ramp.reached)
@@ -381,7 +382,7 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     // Where a trial through the erosion history stopped: a trial that fails early measures the
     // start of erosion, not the state it was asked about.
     std::string where;
-    if (!trial.held && field != nullptr && time > 0)
+    if (!trial.held && eroded)
       where = trial.time_reached ? " past " + time_text(*trial.time_reached) : std::string(" under gravity");
     log << "  F = " << std::fixed << std::setprecision(4) << trial.factor << ": "
         << (trial.held ? "holds" : "fails" + where + " (" + trial.reason + ")") << ", " << trial.iterations
