@@ -347,7 +347,9 @@ void StrengthReductionParameters::declare(ParameterHandler &prm)
   prm.declare_entry("Rebuilt trial halvings", "4", Integer(0, 30),
                     "A rebuilt trial fails when a gravity or erosion step halved this many times "
                     "below the scene's first step finds no equilibrium (fewer halvings: cheaper "
-                    "failing trials, F conservative by about the bisection's last step).");
+                    "failing trials, F conservative by about the bisection's last step), or below "
+                    "the smallest step the run itself took; two halvings more where a trial at a "
+                    "larger F got further.");
   prm.declare_entry("Reuse trials", "true", Bool(),
                     "Rebuilt trials land on every strength-reduction time, so a trial at F for a "
                     "later time begins with the trial at F for an earlier one: true goes on from "

@@ -157,7 +157,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
   std::string mechanism_caption;
   StabilityTable stability;
-  TrialHistory<dim> trial_history;
+  TrialHistory<dim> trial_history(scene.strength_reduction.reuse_trials);
 
   // A strength reduction of the current state: logged, summarised, its mechanism kept.
   const auto factor_of_safety = [&](double time, double fe_max, const std::string &label,
@@ -168,7 +168,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         << ")" << std::endl;
     const StrengthReductionResult reduction = reduce_strength(
       scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time,
-      first_increment, scene.strength_reduction.reuse_trials ? &trial_history : nullptr, run_steps);
+      first_increment, &trial_history, run_steps);
     const double fos = reduction.factor_of_safety();
     log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
@@ -179,7 +179,8 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
                         {"reason", trial.reason}, {"failed_before", trial.failed_before},
                         {"continued_from", trial.continued_from ? nlohmann::json(*trial.continued_from)
                                                                 : nlohmann::json()},
-                        {"time_reached", trial.time_reached ? nlohmann::json(*trial.time_reached) : nlohmann::json()}});
+                        {"time_reached", trial.time_reached ? nlohmann::json(*trial.time_reached) : nlohmann::json()},
+                        {"outlasted_by", trial.outlasted_by ? nlohmann::json(*trial.outlasted_by) : nlohmann::json()}});
     summary["fos_at"].push_back(
       {{"t", time}, {"fe_max", fe_max}, {"fos", fos}, {"label", label},
        {"bracket", {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()}},

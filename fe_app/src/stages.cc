@@ -65,15 +65,15 @@ ContinuationResult continue_parameter(double from, double to, double first_step,
 
 namespace
 {
-/// Gravity from zero to the full self weight with `materials`, in the scene's increments; each
-/// step logged when `log_steps`.
+/// Gravity from the fraction `from` of the self weight to all of it with `materials`, from a
+/// first step down to a minimum one; each step logged when `log_steps`.
 template <int dim>
 ContinuationResult load_by_gravity(const Scene &scene, Equilibrium<dim> &equilibrium, const MaterialSet &materials,
-                                   double minimum_step_fraction, dealii::ConditionalOStream &log, bool log_steps)
+                                   double from, double first_step, double minimum_step,
+                                   dealii::ConditionalOStream &log, bool log_steps)
 {
-  const double first_step = 1.0 / scene.gravity.increments;
   return continue_parameter(
-    0.0, 1.0, first_step, minimum_step_fraction * first_step, 1.0, scene.solver.maximum_iterations / 4,
+    from, 1.0, first_step, minimum_step, 1.0, scene.solver.maximum_iterations / 4,
     [&](double factor, double extrapolation) {
       StepOutcome outcome = equilibrium.solve_step({factor, &materials}, extrapolation);
       if (outcome.converged)
@@ -164,12 +164,26 @@ struct RebuiltTrial
   bool failed_before = false;                      ///< it failed before: no solve this time
   std::optional<double> continued_from;           ///< the time of the earlier trial it went on from
   std::optional<double> time_reached;             ///< of its last converged step (none: gravity failed)
+  std::optional<double> outlasted_by;             ///< the larger F that got further (finer steps taken)
 };
+
+/// Two continuations of one stage, the second going on where the first stopped.
+ContinuationResult joined(const ContinuationResult &first, ContinuationResult second)
+{
+  second.iterations += first.iterations;
+  second.steps += first.steps;
+  second.cutbacks += first.cutbacks;
+  second.smallest_step = std::min(first.smallest_step, second.smallest_step);
+  return second;
+}
 
 /// A trial F reached by rebuilding the state with the reduced strengths: from the initial
 /// state, gravity loading and then the erosion history up to `time`. It holds when every stage
 /// finds equilibrium (down to its minimum step). With a history, a trial at F for an earlier time
-/// is gone on from (it held) or repeated (it failed), and this one is kept for the next.
+/// is gone on from (it held) or repeated (it failed), and this one is kept for the next. A stage
+/// that fails where a trial at a larger F got further goes on with steps a quarter as small:
+/// a weaker dike cannot hold where a stronger one does not, so such a failure is Newton's reach
+/// near the limit (round-off, a step sequence) deciding, and finer steps take that reach back.
 template <int dim>
 RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double factor,
                                                 const ErodedFractionField<dim> *field, double time,
@@ -184,12 +198,19 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
   const double gravity_first_step = 1.0 / scene.gravity.increments;
   const double minimum_gravity_step = std::max(std::min(halved * gravity_first_step, run_steps.gravity),
                                                scene.solver.minimum_step_fraction * gravity_first_step);
-  const double minimum_erosion_step =
+  double minimum_erosion_step =
     std::max(std::min(halved * erosion.first_step, run_steps.erosion), erosion.minimum_step);
   const bool erodes = field != nullptr && time > 0;
   RebuiltTrial<dim> trial;
   ContinuationResult &result = trial.continuation;
   result.failed_at = factor;
+  const std::optional<std::pair<double, double>> furthest = history ? history->furthest_above(factor) : std::nullopt;
+  constexpr double finer = 0.25;
+  // Whether a stage that stopped at `progress` (−1: under gravity) may go on with finer steps
+  // than `minimum`, never below the run's own floor.
+  const auto outlasted = [&](double progress, double minimum, double floor) {
+    return furthest && furthest->second > progress && minimum > floor * (1 + 1e-12);
+  };
 
   const typename TrialHistory<dim>::Record *known =
     history ? history->usable(factor, time, minimum_gravity_step, minimum_erosion_step) : nullptr;
@@ -204,6 +225,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     trial.mechanism = known->mechanism;
     return trial;
   }
+  double minimum_gravity_step_taken = minimum_gravity_step;
   double reached = 0, step = erosion.first_step;
   if (known)
   {
@@ -215,8 +237,16 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
   else
   {
     equilibrium.return_to_initial_state(reduced);
-    result = load_by_gravity(scene, equilibrium, reduced, minimum_gravity_step / gravity_first_step, log,
+    result = load_by_gravity(scene, equilibrium, reduced, 0.0, gravity_first_step, minimum_gravity_step, log,
                              scene.output.verbose);
+    const double gravity_floor = scene.solver.minimum_step_fraction * gravity_first_step;
+    if (!result.reached && outlasted(-1.0, minimum_gravity_step, gravity_floor))
+    {
+      trial.outlasted_by = furthest->first;
+      minimum_gravity_step_taken = std::max(finer * minimum_gravity_step, gravity_floor);
+      result = joined(result, load_by_gravity(scene, equilibrium, reduced, result.value, result.next_step,
+                                              minimum_gravity_step_taken, log, scene.output.verbose));
+    }
     result.failed_at = factor;
   }
   bool held = known != nullptr || result.reached;
@@ -226,16 +256,26 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     {
       if (target <= reached)
         continue;
-      const ContinuationResult segment = continue_parameter(
-        reached, target, step, minimum_erosion_step, erosion.maximum_step, scene.solver.maximum_iterations / 4, [&](double t, double extrapolation) {
-          const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
-          if (outcome.converged)
-            equilibrium.accept_step();
-          if (scene.output.verbose)
-            log << "    F " << std::fixed << std::setprecision(5) << factor << ", t " << std::scientific
-                << std::setprecision(4) << t << (outcome.converged ? " converged" : " failed") << std::endl;
-          return outcome;
-        });
+      const auto erode_to = [&](double from, double first_step, double minimum_step) {
+        return continue_parameter(
+          from, target, first_step, minimum_step, erosion.maximum_step, scene.solver.maximum_iterations / 4,
+          [&](double t, double extrapolation) {
+            const StepOutcome outcome = erosion_step(scene, equilibrium, reduced, *field, t, extrapolation).first;
+            if (outcome.converged)
+              equilibrium.accept_step();
+            if (scene.output.verbose)
+              log << "    F " << std::fixed << std::setprecision(5) << factor << ", t " << std::scientific
+                  << std::setprecision(4) << t << (outcome.converged ? " converged" : " failed") << std::endl;
+            return outcome;
+          });
+      };
+      ContinuationResult segment = erode_to(reached, step, minimum_erosion_step);
+      if (!segment.reached && outlasted(segment.value, minimum_erosion_step, erosion.minimum_step))
+      {
+        trial.outlasted_by = furthest->first;
+        minimum_erosion_step = std::max(finer * minimum_erosion_step, erosion.minimum_step);
+        segment = joined(segment, erode_to(segment.value, segment.next_step, minimum_erosion_step));
+      }
       result.iterations += segment.iterations;
       result.steps += segment.steps;
       result.cutbacks += segment.cutbacks;
@@ -262,7 +302,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     record.time = time;
     record.held = held;
     record.next_step = step;
-    record.minimum_gravity_step = minimum_gravity_step;
+    record.minimum_gravity_step = minimum_gravity_step_taken;
     record.minimum_erosion_step = minimum_erosion_step;
     record.reason = result.reason;
     record.monitor = trial.monitor;
@@ -281,8 +321,9 @@ template <int dim>
 std::optional<dealii::Tensor<1, dim>> apply_gravity(const Scene &scene, Equilibrium<dim> &equilibrium,
                                                      dealii::ConditionalOStream &log, double *smallest_step)
 {
-  const ContinuationResult result =
-    load_by_gravity(scene, equilibrium, equilibrium.materials(), scene.solver.minimum_step_fraction, log, true);
+  const double first_step = 1.0 / scene.gravity.increments;
+  const ContinuationResult result = load_by_gravity(scene, equilibrium, equilibrium.materials(), 0.0, first_step,
+                                                    scene.solver.minimum_step_fraction * first_step, log, true);
   if (smallest_step)
     *smallest_step = result.smallest_step;
   if (!result.reached)
@@ -344,21 +385,18 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     {
       trial.failed_before = rebuilt->failed_before;
       trial.continued_from = rebuilt->continued_from;
+      trial.outlasted_by = rebuilt->outlasted_by;
       if (eroded)
         trial.time_reached = rebuilt->time_reached;
     }
+    bool held_at_maximum = false;
     if (ramp.reached)
     {
       result.lower = trial.factor;
       equilibrium.remember_reference();
+      held_at_maximum = !result.upper && trial.factor >= parameters.maximum_factor;
       if (!result.upper)
       {
-        if (trial.factor >= parameters.maximum_factor)
-        {
-          result.trials.push_back(trial);
-          equilibrium.restore();
-          return result;
-        }
         increment *= 2;
         next = result.lower + increment;
       }
@@ -390,9 +428,14 @@ StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &eq
     if (trial.continued_from)
       log << ", going on from its state "
           << (*trial.continued_from > 0 ? "at " + time_text(*trial.continued_from) : std::string("before erosion"));
+    if (trial.outlasted_by)
+      log << ", with steps a quarter as small after F = " << std::fixed << std::setprecision(4) << *trial.outlasted_by
+          << " got further";
     log << "; bracket [" << result.lower << ", "
         << (result.upper ? std::to_string(*result.upper) : std::string("-")) << "]" << std::endl;
     result.trials.push_back(trial);
+    if (held_at_maximum)
+      break;  // the slope holds at the largest factor asked about
   }
   equilibrium.restore();
   return result;

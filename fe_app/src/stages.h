@@ -71,6 +71,9 @@ struct StrengthReductionTrial
   /// A rebuilt trial through the erosion history: the time of its last converged step (none:
   /// it failed under gravity).
   std::optional<double> time_reached;
+  /// A rebuilt trial whose stage failed where a trial at this larger F had got further, and so
+  /// went on with finer steps (TrialHistory::furthest_above).
+  std::optional<double> outlasted_by;
 };
 
 struct StrengthReductionResult
@@ -90,7 +93,9 @@ struct StrengthReductionResult
 /// displacements are returned to where they were before. `gravity_motion` is the monitor's
 /// displacement under gravity, the scale of the runaway criterion of ramped trials. The first
 /// trial is 1 + `first_increment` (none: the scene's `First increment`). Rebuilt trials use and
-/// extend `history` when given (the run's reductions at successive times share one).
+/// extend `history` when given (the run's reductions at successive times share one): a failure
+/// that a trial at a larger F outlasted goes on with finer steps, and with reused states a trial
+/// goes on from the one at its F for an earlier time.
 template <int dim>
 StrengthReductionResult reduce_strength(const Scene &scene, Equilibrium<dim> &equilibrium, double gravity_motion,
                                         dealii::ConditionalOStream &log,

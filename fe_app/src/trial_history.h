@@ -5,13 +5,15 @@
 // for step, with the trial at the same F for an earlier one. A later trial at that F therefore
 // goes on from the state where the earlier one stopped, and an F that found no equilibrium on
 // the way to an earlier time fails again without a solve: the answers of rebuilding every trial
-// from the initial state, for the cost of the new part of the history only.
+// from the initial state, for the cost of the new part of the history only. How far each trial
+// got also tells a failure that a weaker dike (a larger F) outlasted: Newton's reach, not margin.
 
 #include "equilibrium.h"
 
 #include <cmath>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace suffusion::fe
@@ -20,6 +22,10 @@ template <int dim>
 class TrialHistory
 {
 public:
+  /// `reuse_states` false: the history only says how far each trial got (furthest_above), and
+  /// every trial is rebuilt from the initial state.
+  explicit TrialHistory(bool reuse_states = true) : reuse_states_(reuse_states) {}
+
   struct Record
   {
     double factor = 0;
@@ -44,6 +50,8 @@ public:
   /// again). None otherwise.
   const Record *usable(double factor, double time, double minimum_gravity_step, double minimum_erosion_step) const
   {
+    if (!reuse_states_)
+      return nullptr;
     for (const Record &record : records_)
       if (same_factor(record.factor, factor) && record.time <= time &&
           (record.held || (record.minimum_gravity_step <= minimum_gravity_step &&
@@ -52,9 +60,29 @@ public:
     return nullptr;
   }
 
+  /// Of the trials at factors above `factor` (weaker dikes), the one that got furthest along the
+  /// history and how far: the time it held to, or the time of its last converged step where it
+  /// failed, or −1 where it failed under gravity. None without such a trial. Equilibrium at a
+  /// larger F but not at a smaller one is not a margin the dike has: it is where Newton's reach
+  /// near the limit decided (rounding, a step sequence), and the bisection on F assumes it away.
+  std::optional<std::pair<double, double>> furthest_above(double factor) const
+  {
+    std::optional<std::pair<double, double>> furthest;
+    for (const Record &record : records_)
+      if (record.factor > factor && !same_factor(record.factor, factor))
+      {
+        const double progress = record.held ? record.time : record.time_reached.value_or(-1.0);
+        if (!furthest || progress > furthest->second)
+          furthest = std::make_pair(record.factor, progress);
+      }
+    return furthest;
+  }
+
   /// Keeps what a trial found, in place of the record at the same F.
   void store(Record record)
   {
+    if (!reuse_states_)
+      record.state.reset();
     for (Record &kept : records_)
       if (same_factor(kept.factor, record.factor))
       {
@@ -71,6 +99,7 @@ private:
   /// of the same numbers; the margin is for the round-off of a different order of additions.
   static bool same_factor(double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }
 
+  bool reuse_states_;
   std::vector<Record> records_;
 };
 }  // namespace suffusion::fe

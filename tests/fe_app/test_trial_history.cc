@@ -35,10 +35,17 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
   const auto gravity = apply_gravity(scene, equilibrium, log);
   ASSERT_TRUE(gravity);
 
-  TrialHistory<2> history;
+  // Both histories know how far every trial got (a failure that a larger F outlasted goes on
+  // with finer steps); only the first keeps the states to go on from.
+  TrialHistory<2> history, rebuilt_history(false);
   const StrengthReductionResult before =
     reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, 0.0, std::nullopt, &history);
   EXPECT_EQ(history.size(), before.trials.size());
+  const StrengthReductionResult before_again = reduce_strength(scene, equilibrium, gravity->norm(), log,
+                                                               &problem.eroded_fraction, 0.0, std::nullopt,
+                                                               &rebuilt_history);
+  EXPECT_EQ(before.lower, before_again.lower);
+  EXPECT_EQ(before.upper, before_again.upper);
   std::optional<StrengthReductionResult> reused, rebuilt;
   dealii::Tensor<1, 2> monitor_before, monitor_after;
   const ErosionResult erosion = erode(
@@ -46,7 +53,8 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
       monitor_before = equilibrium.monitor_displacement();
       reused = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time,
                                std::nullopt, &history);
-      rebuilt = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time);
+      rebuilt = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time,
+                                std::nullopt, &rebuilt_history);
       monitor_after = equilibrium.monitor_displacement();
     });
   ASSERT_TRUE(erosion.completed) << discarded.str();
@@ -66,6 +74,7 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
     EXPECT_EQ(a.factor, b.factor);
     EXPECT_EQ(a.held, b.held);
     EXPECT_EQ(a.time_reached, b.time_reached);  // where a failed trial stopped (none: under gravity)
+    EXPECT_EQ(a.outlasted_by, b.outlasted_by);
     EXPECT_NEAR(a.monitor_motion, b.monitor_motion, 1e-12 + 1e-9 * b.monitor_motion);
     EXPECT_FALSE(b.continued_from || b.failed_before);
     if (a.continued_from)
@@ -84,4 +93,36 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
   EXPECT_GT(continued, 0u) << "no trial went on to t = 0.05 from its state before erosion";
   EXPECT_GT(failed_before, 0u);
   EXPECT_LT(iterations(*reused), iterations(*rebuilt));
+}
+
+// How far the trials above a factor got: what tells a failure that a weaker dike outlasted.
+TEST(TrialHistory, FurthestAboveIsTheWeakerTrialThatGotFurthest)
+{
+  using Record = TrialHistory<2>::Record;
+  const auto record = [](double factor, double time, bool held, std::optional<double> time_reached) {
+    Record r;
+    r.factor = factor;
+    r.time = time;
+    r.held = held;
+    r.time_reached = time_reached;
+    return r;
+  };
+  TrialHistory<2> history(false);
+  EXPECT_FALSE(history.furthest_above(1.1));
+  history.store(record(1.25, 0.0, false, std::nullopt));  // failed under gravity
+  ASSERT_TRUE(history.furthest_above(1.1));
+  EXPECT_EQ(history.furthest_above(1.1)->second, -1.0);
+  history.store(record(1.1875, 0.05, false, 0.03125));    // failed past t = 0.03125
+  history.store(record(1.2344, 0.0, true, std::nullopt)); // held under gravity
+  EXPECT_EQ(history.furthest_above(1.1)->first, 1.1875);
+  EXPECT_EQ(history.furthest_above(1.1)->second, 0.03125);
+  EXPECT_EQ(history.furthest_above(1.2)->first, 1.2344);  // above 1.2 the furthest held gravity
+  EXPECT_EQ(history.furthest_above(1.2)->second, 0.0);
+  EXPECT_FALSE(history.furthest_above(1.25));               // nothing above the largest
+  EXPECT_EQ(history.furthest_above(1.2344)->first, 1.25);  // a factor's own record does not count
+  history.store(record(1.15, 0.1, true, 0.1));              // held to t = 0.1
+  EXPECT_EQ(history.furthest_above(1.1)->first, 1.15);
+  EXPECT_EQ(history.furthest_above(1.1)->second, 0.1);
+  // Without reused states nothing is gone on from.
+  EXPECT_EQ(history.usable(1.15, 0.2, 1.0, 1.0), nullptr);
 }
