@@ -41,9 +41,11 @@ test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 # The main job: the default dike scene (a suffusion zone at the downstream toe grows until the
-# dike fails), then its verdict table. It runs on RANKS MPI ranks (every core; Open MPI refuses
-# root without --allow-run-as-root). RANKS=1 runs it without mpirun's parallel partition.
-RANKS  ?= $(shell nproc)
+# dike fails), then its verdict table. It runs on RANKS MPI ranks (Open MPI refuses root without
+# --allow-run-as-root), each with the cores over the ranks as threads: one rank's threads take
+# the cells as they come and so balance the law's updates, which a partition between ranks
+# cannot (fe_app/README.md: 150 s against 185 s on two cores). RANKS=2 runs two ranks.
+RANKS  ?= 1
 MPIRUN := OMP_NUM_THREADS=1 mpirun $(if $(SUDO),,--allow-run-as-root) -np $(RANKS)
 run: build
 	$(MPIRUN) $(BUILD_DIR)/bin/suffusion-fe fe_app/scenes/default.prm --output results/default

@@ -1,6 +1,9 @@
 #include "equilibrium.h"
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
+#include <deal.II/base/work_stream.h>
+#include <deal.II/grid/filtered_iterator.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_values.h>
@@ -18,6 +21,7 @@
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -294,6 +298,62 @@ dealii::Tensor<1, dim> Equilibrium<dim>::body_force_direction() const
   return direction;
 }
 
+namespace
+{
+/// What one thread needs to assemble a cell: its FEValues and the arrays of the cell's points.
+template <int dim>
+struct AssemblyScratch
+{
+  AssemblyScratch(const dealii::FiniteElement<dim> &fe, const dealii::Quadrature<dim> &quadrature)
+    : fe_values(fe, quadrature, dealii::update_values | dealii::update_gradients | dealii::update_JxW_values)
+    , face_values(fe, dealii::QGauss<dim - 1>(fe.degree + 1),
+                  dealii::update_values | dealii::update_quadrature_points | dealii::update_normal_vectors |
+                    dealii::update_JxW_values)
+    , strain_increments(quadrature.size())
+    , material_increments(quadrature.size())
+    , eroded_fraction(quadrature.size())
+    , start(quadrature.size())
+    , end(quadrature.size())
+    , tangents(quadrature.size())
+    , shape_strain(StrainSpace<dim>::size, fe.n_dofs_per_cell())
+    , tangent_shape_strain(StrainSpace<dim>::size, fe.n_dofs_per_cell())
+    , stiffness(fe.n_dofs_per_cell(), fe.n_dofs_per_cell())
+  {
+  }
+  AssemblyScratch(const AssemblyScratch &other) : AssemblyScratch(other.fe_values.get_fe(), other.fe_values.get_quadrature())
+  {
+  }
+
+  dealii::FEValues<dim> fe_values;
+  dealii::FEFaceValues<dim> face_values;
+  std::vector<dealii::SymmetricTensor<2, dim>> strain_increments;
+  std::vector<Vector6> material_increments;
+  std::vector<double> eroded_fraction;
+  std::vector<const material::MaterialState *> start;
+  std::vector<material::MaterialState *> end;
+  std::vector<Matrix6> tangents;
+  /// The strains of the shape functions as the columns of B: the cell matrix is the sum over the
+  /// points of Bᵀ (D JxW) B, one matrix product each (81 × 6 × 81 for Q2 in 3D), which Eigen
+  /// vectorises; a double loop over the dof pairs was the larger part of a 3D assembly.
+  Eigen::Matrix<double, StrainSpace<dim>::size, Eigen::Dynamic> shape_strain, tangent_shape_strain;
+  Eigen::MatrixXd stiffness;
+};
+
+/// What a cell hands to the global system.
+struct AssemblyCopy
+{
+  explicit AssemblyCopy(unsigned int dofs_per_cell)
+    : cell_matrix(dofs_per_cell, dofs_per_cell), cell_rhs(dofs_per_cell), dof_indices(dofs_per_cell)
+  {
+  }
+  dealii::FullMatrix<double> cell_matrix;
+  dealii::Vector<double> cell_rhs;
+  std::vector<dealii::types::global_dof_index> dof_indices;
+  bool assembled = false;       ///< false: skipped, or a point refused its increment
+  double material_seconds = 0;  ///< in the cell's law updates
+};
+}  // namespace
+
 template <int dim>
 bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increment, bool tangent)
 {
@@ -304,66 +364,54 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   if (tangent)
     system_matrix_ = 0;
 
-  dealii::FEValues<dim> fe_values(fe_, quadrature_,
-                                  dealii::update_values | dealii::update_gradients | dealii::update_JxW_values);
   const dealii::FEValuesExtractors::Vector displacement(0);
   const unsigned int dofs_per_cell = fe_.n_dofs_per_cell(), n_points = quadrature_.size();
-  dealii::FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
-  dealii::Vector<double> cell_rhs(dofs_per_cell);
-  std::vector<dealii::types::global_dof_index> dof_indices(dofs_per_cell);
-  std::vector<dealii::SymmetricTensor<2, dim>> strain_increments(n_points);
-  std::vector<Vector6> material_increments(n_points);
-  std::vector<double> eroded_fraction(n_points);
-  std::vector<const material::MaterialState *> start(n_points);
-  std::vector<material::MaterialState *> end(n_points);
-  std::vector<Matrix6> tangents(n_points);
-  using Strain = StrainSpace<dim>;
-  // The strains of the shape functions as the columns of B: the cell matrix is the sum over the
-  // points of Bᵀ (D JxW) B, one matrix product each (81 × 6 × 81 for Q2 in 3D), which Eigen
-  // vectorises; a double loop over the dof pairs was the larger part of a 3D assembly.
-  using ShapeStrains = Eigen::Matrix<double, Strain::size, Eigen::Dynamic>;
-  ShapeStrains shape_strain(Strain::size, dofs_per_cell), tangent_shape_strain(Strain::size, dofs_per_cell);
-  Eigen::MatrixXd stiffness(dofs_per_cell, dofs_per_cell);
   std::vector<unsigned int> shape_component(dofs_per_cell);
   for (unsigned int i = 0; i < dofs_per_cell; ++i)
     shape_component[i] = fe_.system_to_component_index(i).first;
   const dealii::Tensor<1, dim> gravity = body_force_direction();
-  dealii::FEFaceValues<dim> face_values(fe_, dealii::QGauss<dim - 1>(fe_.degree + 1),
-                                        dealii::update_values | dealii::update_quadrature_points |
-                                          dealii::update_normal_vectors | dealii::update_JxW_values);
+  using Strain = StrainSpace<dim>;
 
-  bool accepted = true;
-  for (const auto &cell : dof_handler_.active_cell_iterators())
-  {
-    if (!cell->is_locally_owned())
-      continue;
-    fe_values.reinit(cell);
-    fe_values[displacement].get_function_symmetric_gradients(increment_ghosted_, strain_increments);
+  // The cells are shared among the rank's threads (WorkStream): the laws' updates, most of the
+  // work, balance dynamically between them, which a partition between ranks cannot do as the
+  // costly points move. The copier adds the cells in their order, so the sums, and every answer,
+  // are those of one thread. Once a point refuses its increment the assembly is void, and the
+  // cells after it skip their laws.
+  std::atomic<bool> refused{false};
+  const auto assemble_cell = [&](const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
+                                 AssemblyScratch<dim> &scratch, AssemblyCopy &copy) {
+    copy.assembled = false;
+    copy.material_seconds = 0;
+    if (refused.load(std::memory_order_relaxed))
+      return;
+    scratch.fe_values.reinit(cell);
+    scratch.fe_values[displacement].get_function_symmetric_gradients(increment_ghosted_, scratch.strain_increments);
     const auto data = point_data_.get_data(cell);
     for (unsigned int q = 0; q < n_points; ++q)
     {
-      material_increments[q] = material_strain(strain_increments[q]);
-      start[q] = data[q]->converged.get();
-      end[q] = data[q]->trial.get();
-      eroded_fraction[q] = data[q]->eroded_fraction;
+      scratch.material_increments[q] = material_strain(scratch.strain_increments[q]);
+      scratch.start[q] = data[q]->converged.get();
+      scratch.end[q] = data[q]->trial.get();
+      scratch.eroded_fraction[q] = data[q]->eroded_fraction;
     }
     const auto material_start = std::chrono::steady_clock::now();
-    const material::BatchReport report = request.materials->law(cell->material_id())
-                                           .integrate({n_points, start.data(), material_increments.data(),
-                                                       eroded_fraction.data(), end.data(),
-                                                       tangent ? tangents.data() : nullptr});
-    material_time += seconds_since(material_start);
+    const material::BatchReport report =
+      request.materials->law(cell->material_id())
+        .integrate({n_points, scratch.start.data(), scratch.material_increments.data(), scratch.eroded_fraction.data(),
+                    scratch.end.data(), tangent ? scratch.tangents.data() : nullptr});
+    copy.material_seconds = seconds_since(material_start);
     if (report.status != material::IntegrationStatus::ok)
     {
-      accepted = false;
-      break;
+      refused = true;
+      return;
     }
 
-    stiffness.setZero();
-    cell_rhs = 0;
+    scratch.stiffness.setZero();
+    copy.cell_rhs = 0;
+    const std::vector<material::MaterialState *> &end = scratch.end;
     for (unsigned int q = 0; q < n_points; ++q)
     {
-      const double JxW = fe_values.JxW(q);
+      const double JxW = scratch.fe_values.JxW(q);
       // Total stress σ' + u_w I (compression positive), u_w = λ hydrostatic − suction.
       Vector6 total_stress = end[q]->stress();
       for (unsigned int d = 0; d < 3; ++d)
@@ -371,37 +419,50 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
       const typename Strain::Vector stress = Strain::restrict(total_stress);
       const double unit_weight = request.gravity_factor * data[q]->unit_weight;
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
-        shape_strain.col(i) = Strain::shape_strain(shape_component[i], fe_values.shape_grad(i, q));
+        scratch.shape_strain.col(i) = Strain::shape_strain(shape_component[i], scratch.fe_values.shape_grad(i, q));
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
       {
         // Unbalanced force F_ext − F_int. In the laws' convention the internal work is
         // σ_m · ε_m(φ_i): both signs flip, so it equals deal.II's σ : ε(φ_i).
-        cell_rhs(i) += (fe_values.shape_value(i, q) * unit_weight * gravity[shape_component[i]] -
-                        shape_strain.col(i).dot(stress)) * JxW;
+        copy.cell_rhs(i) += (scratch.fe_values.shape_value(i, q) * unit_weight * gravity[shape_component[i]] -
+                             scratch.shape_strain.col(i).dot(stress)) * JxW;
       }
       if (tangent)
       {
-        tangent_shape_strain.noalias() = (JxW * Strain::restrict(tangents[q])) * shape_strain;
-        stiffness.noalias() += shape_strain.transpose() * tangent_shape_strain;
+        scratch.tangent_shape_strain.noalias() = (JxW * Strain::restrict(scratch.tangents[q])) * scratch.shape_strain;
+        scratch.stiffness.noalias() += scratch.shape_strain.transpose() * scratch.tangent_shape_strain;
       }
     }
     if (tangent)
       for (unsigned int i = 0; i < dofs_per_cell; ++i)
         for (unsigned int j = 0; j < dofs_per_cell; ++j)
-          cell_matrix(i, j) = stiffness(i, j);
-    add_surface_loads(cell, request.gravity_factor, face_values, cell_rhs);
-    cell->get_dof_indices(dof_indices);
+          copy.cell_matrix(i, j) = scratch.stiffness(i, j);
+    add_surface_loads(cell, request.gravity_factor, scratch.face_values, copy.cell_rhs);
+    cell->get_dof_indices(copy.dof_indices);
+    copy.assembled = true;
+  };
+  const auto add_cell = [&](const AssemblyCopy &copy) {
+    material_time += copy.material_seconds;
+    if (!copy.assembled)
+      return;
     if (tangent)
-      constraints_.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
+      constraints_.distribute_local_to_global(copy.cell_matrix, copy.cell_rhs, copy.dof_indices, system_matrix_,
+                                              system_rhs_);
     else
-      constraints_.distribute_local_to_global(cell_rhs, dof_indices, system_rhs_);
-  }
+      constraints_.distribute_local_to_global(copy.cell_rhs, copy.dof_indices, system_rhs_);
+  };
+  using OwnedCell = dealii::FilteredIterator<typename dealii::DoFHandler<dim>::active_cell_iterator>;
+  dealii::WorkStream::run(OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.begin_active()),
+                          OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.end()), assemble_cell,
+                          add_cell, AssemblyScratch<dim>(fe_, quadrature_), AssemblyCopy(dofs_per_cell));
   system_rhs_.compress(dealii::VectorOperation::add);
   if (tangent)
     system_matrix_.compress(dealii::VectorOperation::add);
+  // Wall-clock shares: the laws' thread time spread over the threads that ran it.
+  material_time /= dealii::MultithreadInfo::n_threads();
   timings_.material_updates += material_time;
   timings_.assembly += seconds_since(start_time) - material_time;
-  return dealii::Utilities::MPI::min(accepted ? 1 : 0, communicator_) == 1;
+  return dealii::Utilities::MPI::min(refused ? 0 : 1, communicator_) == 1;
 }
 
 template <int dim>

@@ -23,8 +23,10 @@ int main(int argc, char **argv)
   // Before MPI's set-up, which takes seconds on a loaded machine, and again after it, so that these
   // handlers, not any the MPI library installs, see SIGINT and SIGTERM.
   suffusion::tools::exit_cleanly_on_interruption();
-  // One thread per rank: under mpirun on few cores, BLAS or TBB threads would fight the ranks.
-  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
+  // The cores of the node shared among its ranks (deal.II's rule; DEAL_II_NUM_THREADS caps it):
+  // each rank's threads share its cells' law updates. One rank on two cores has two threads, two
+  // ranks one each, so threads never fight the ranks.
+  dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, dealii::numbers::invalid_unsigned_int);
   suffusion::tools::exit_cleanly_on_interruption();
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
 

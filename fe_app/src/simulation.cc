@@ -8,6 +8,7 @@
 #include "stages.h"
 
 #include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/multithread_info.h>
 
 #include <algorithm>
 #include <chrono>
@@ -131,7 +132,8 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 
   log << "Scene " << scene.file << ": " << dim << "D, " << triangulation.n_global_active_cells() << " cells, "
       << equilibrium.n_dofs() << " dofs (Q" << scene.element_degree << "), "
-      << dealii::Utilities::MPI::n_mpi_processes(communicator) << " rank(s); materials " << materials.description()
+      << dealii::Utilities::MPI::n_mpi_processes(communicator) << " rank(s) × " << dealii::MultithreadInfo::n_threads()
+      << " thread(s); materials " << materials.description()
       << std::endl;
 
   nlohmann::json summary;
@@ -249,9 +251,13 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
         std::optional<double> fos;
         if (scene.strength_reduction.enabled)
         {
-          // The question here is whether FoS <= Failure factor of safety: the first trial asks it.
+          // The question here is whether FoS <= Failure factor of safety, and a stop that is a
+          // failure has its FoS between 1 (the run itself) and that: the first trial halves this
+          // interval. Where it fails the answer is yes and the bracket is half as wide at once
+          // (a first trial at the interval's top had answered only the question); where it holds,
+          // the next one lies above the interval.
           fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure",
-                                 std::max(scene.erosion.failure_factor_of_safety - 1,
+                                 std::max(0.5 * (scene.erosion.failure_factor_of_safety - 1),
                                           2 * scene.strength_reduction.tolerance));
           summary["fos_before_failure"] = *fos;
           stability.set_factor_of_safety(*fos);

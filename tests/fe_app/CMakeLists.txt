@@ -10,6 +10,7 @@ add_executable(test_fe_app
   test_erosion.cc
   test_erosion_element.cc
   test_trial_history.cc
+  test_threaded_assembly.cc
 )
 target_link_libraries(test_fe_app suffusion_fe suffusion_point_driver GTest::gtest)
 target_compile_definitions(test_fe_app PRIVATE
