@@ -31,7 +31,7 @@ def verdict(folder):
         rows.append(("failure", f"none up to t = {erosion['t_reached']:.4f} (fe max {100 * erosion['fe_max_reached']:.2f} %)"))
     else:
         rows.append(("failure", f"none; erosion stopped at t = {erosion.get('t_reached', 0):.4f}: {erosion.get('reason', '')}"))
-    rows.append(("wall time", f"{summary['wall_seconds']:.1f} s on {summary['ranks']} rank(s), "
+    rows.append(("wall time", f"{summary['wall_seconds']:.1f} s on {summary['ranks']} rank(s) × {summary.get('threads_per_rank', 1)} thread(s), "
                               f"{summary['newton_iterations_total']} Newton iterations"))
     rows.append(("outputs", f"{folder}/ (summary.json, stability.csv/png, mechanism.png, solution-*.vtu)"))
     width = max(len(label) for label, _ in rows)

@@ -143,6 +143,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   summary["dofs"] = equilibrium.n_dofs();
   summary["element_degree"] = scene.element_degree;
   summary["ranks"] = dealii::Utilities::MPI::n_mpi_processes(communicator);
+  summary["threads_per_rank"] = dealii::MultithreadInfo::n_threads();
   summary["partition"] = partition;
   summary["fos_initial"] = nullptr;
   summary["fos_at"] = nlohmann::json::array();
