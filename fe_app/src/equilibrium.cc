@@ -375,8 +375,10 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   // The cells are shared among the rank's threads (WorkStream): the laws' updates, most of the
   // work, balance dynamically between them, which a partition between ranks cannot do as the
   // costly points move. The copier adds the cells in their order, so the sums, and every answer,
-  // are those of one thread. Once a point refuses its increment the assembly is void, and the
-  // cells after it skip their laws.
+  // are the same for any number of threads from two up; one thread differs from them by
+  // round-off only (deal.II's FEValues reuse a translated cell's mapping data on one thread
+  // alone). Once a point refuses its increment the assembly is void, and the cells after it skip
+  // their laws.
   std::atomic<bool> refused{false};
   const auto assemble_cell = [&](const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
                                  AssemblyScratch<dim> &scratch, AssemblyCopy &copy) {

@@ -25,7 +25,8 @@ int main(int argc, char **argv)
   suffusion::tools::exit_cleanly_on_interruption();
   // The cores of the node shared among its ranks (deal.II's rule; DEAL_II_NUM_THREADS caps it):
   // each rank's threads share its cells' law updates. One rank on two cores has two threads, two
-  // ranks one each, so threads never fight the ranks.
+  // ranks one each, so threads never fight the ranks. mpirun must not bind a rank to one core
+  // (make run passes --bind-to none), or its threads take turns there.
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, dealii::numbers::invalid_unsigned_int);
   suffusion::tools::exit_cleanly_on_interruption();
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;

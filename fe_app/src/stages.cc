@@ -307,10 +307,10 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     record.reason = result.reason;
     record.monitor = trial.monitor;
     record.time_reached = trial.time_reached;
-    if (held)
-      record.state = equilibrium.take_snapshot();
-    else
+    if (!held)
       record.mechanism = trial.mechanism;
+    else if (history->keeps_states())
+      record.state = equilibrium.take_snapshot();
     history->store(std::move(record));
   }
   return trial;

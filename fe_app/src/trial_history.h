@@ -78,11 +78,12 @@ public:
     return furthest;
   }
 
+  /// Whether a trial that held should hand its state over (take_snapshot) with its record.
+  bool keeps_states() const { return reuse_states_; }
+
   /// Keeps what a trial found, in place of the record at the same F.
   void store(Record record)
   {
-    if (!reuse_states_)
-      record.state.reset();
     for (Record &kept : records_)
       if (same_factor(kept.factor, record.factor))
       {
