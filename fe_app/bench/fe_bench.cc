@@ -11,6 +11,7 @@
 #include "simulation.h"
 
 #include <deal.II/base/mpi.h>
+#include <deal.II/base/multithread_info.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -465,6 +466,10 @@ Table erosion_factor_of_safety_table()
   table.rows.push_back({"h = 1 m, trials not shared between the reductions", scene_with(default_scene, [](Scene &scene) {
                           scene.strength_reduction.reuse_trials = false;
                         })});
+  // Half the bisection's bracket: what a tighter FoS costs, and whether 1 and 2 ranks, whose trials
+  // near the limit hold or fail on round-off, then agree more closely.
+  table.rows.push_back({"h = 1 m, tolerance " + format("%g", shipped.strength_reduction.tolerance / 2),
+                        scene_with(default_scene, [](Scene &scene) { scene.strength_reduction.tolerance /= 2; })});
   // What the failing trials cost and what the FoS moves by: Newton giving up on a cycling
   // residual (Solver/Stall iterations, 0: off), and fewer halvings of the rebuilt trials' steps.
   for (const unsigned int stall : {0u, 6u})
@@ -543,8 +548,8 @@ std::vector<Table> tables_named(const std::string &name, const std::string &out_
 
 int main(int argc, char **argv)
 {
-  // One thread per rank, as suffusion-fe: under mpirun on few cores, BLAS or TBB threads would
-  // fight the ranks and the times would measure the fight.
+  // One thread per rank unless --threads asks for more: the tables compare settings and rank
+  // counts, and on a few cores threads and ranks would fight and the times measure the fight.
   dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv, 1);
   const bool root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
 
@@ -552,14 +557,17 @@ int main(int argc, char **argv)
                "tolerance, Newton ceiling and linear solver, with the wall time split (markdown tables). "
                "The ranks table: run under mpirun -np 1 and -np 2."};
   std::string table_name, out_dir = "/tmp/suffusion-fe-bench";
-  unsigned int repeats = 1;
+  unsigned int repeats = 1, threads = 1;
   app.add_option("--table", table_name, "The study")
     ->required()
     ->check(CLI::IsMember({"validation", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
                            "ranks", "erosion", "erosion_fos", "all"}));
   app.add_option("--out-dir", out_dir, "Folder of the runs' outputs (scratch)");
   app.add_option("--repeat", repeats, "Runs per row; the row shows the run of median wall time")
-    ->check(CLI::PositiveNumber);
+    ->check(CLI::Range(1u, 100u));
+  app.add_option("--threads", threads,
+                 "Assembly threads per rank (suffusion-fe itself takes the node's cores over its ranks)")
+    ->check(CLI::Range(1u, 1024u));
   app.set_version_flag("--version", std::string("suffusion-fe-bench ") + SUFFUSION_VERSION);
   try
   {
@@ -573,10 +581,12 @@ int main(int argc, char **argv)
 
   try
   {
+    dealii::MultithreadInfo::set_thread_limit(threads);
     const std::vector<Table> tables = tables_named(table_name, out_dir, MPI_COMM_WORLD);
     if (root)
       std::cout << "suffusion-fe-bench --table " << table_name << " on "
-                << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " rank(s), " << repeats
+                << dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) << " rank(s) × "
+                << dealii::MultithreadInfo::n_threads() << " thread(s), " << repeats
                 << " run(s) per row (median wall time); split times are the slowest rank's" << std::endl;
     for (const Table &table : tables)
       run_table(table, out_dir, repeats, MPI_COMM_WORLD);
