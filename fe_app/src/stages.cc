@@ -167,9 +167,12 @@ struct RebuiltTrial
   std::optional<double> outlasted_by;             ///< the larger F that got further (finer steps taken)
 };
 
-/// Two continuations of one stage, the second going on where the first stopped.
+/// Two continuations of one stage, the second going on where the first stopped (with the
+/// first's reason where the second had none to give: it stopped before trying a step).
 ContinuationResult joined(const ContinuationResult &first, ContinuationResult second)
 {
+  if (second.reason.empty())
+    second.reason = first.reason;
   second.iterations += first.iterations;
   second.steps += first.steps;
   second.cutbacks += first.cutbacks;
@@ -204,12 +207,13 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
   RebuiltTrial<dim> trial;
   ContinuationResult &result = trial.continuation;
   result.failed_at = factor;
-  const std::optional<std::pair<double, double>> furthest = history ? history->furthest_above(factor) : std::nullopt;
   constexpr double finer = 0.25;
-  // Whether a stage that stopped at `progress` (−1: under gravity) may go on with finer steps
-  // than `minimum`, never below the run's own floor.
-  const auto outlasted = [&](double progress, double minimum, double floor) {
-    return furthest && furthest->second > progress && minimum > floor * (1 + 1e-12);
+  // The larger F that got further than a stage that stopped at `progress` (−1: under gravity),
+  // where the stage may still go on with finer steps than `minimum` (never below the run's floor).
+  const auto outlasted = [&](double progress, double minimum, double floor) -> std::optional<double> {
+    if (!history || !(minimum > floor * (1 + 1e-12)))
+      return std::nullopt;
+    return history->outlasting(factor, progress, minimum);
   };
 
   const typename TrialHistory<dim>::Record *known =
@@ -240,11 +244,13 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     result = load_by_gravity(scene, equilibrium, reduced, 0.0, gravity_first_step, minimum_gravity_step, log,
                              scene.output.verbose);
     const double gravity_floor = scene.solver.minimum_step_fraction * gravity_first_step;
-    if (!result.reached && outlasted(-1.0, minimum_gravity_step, gravity_floor))
+    if (!result.reached)
+      trial.outlasted_by = outlasted(-1.0, minimum_gravity_step, gravity_floor);
+    if (trial.outlasted_by)
     {
-      trial.outlasted_by = furthest->first;
       minimum_gravity_step_taken = std::max(finer * minimum_gravity_step, gravity_floor);
-      result = joined(result, load_by_gravity(scene, equilibrium, reduced, result.value, result.next_step,
+      result = joined(result, load_by_gravity(scene, equilibrium, reduced, result.value,
+                                              std::max(result.next_step, minimum_gravity_step_taken),
                                               minimum_gravity_step_taken, log, scene.output.verbose));
     }
     result.failed_at = factor;
@@ -270,11 +276,14 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
           });
       };
       ContinuationResult segment = erode_to(reached, step, minimum_erosion_step);
-      if (!segment.reached && outlasted(segment.value, minimum_erosion_step, erosion.minimum_step))
+      const std::optional<double> outlasting =
+        segment.reached ? std::nullopt : outlasted(segment.value, minimum_erosion_step, erosion.minimum_step);
+      if (outlasting)
       {
-        trial.outlasted_by = furthest->first;
+        trial.outlasted_by = outlasting;
         minimum_erosion_step = std::max(finer * minimum_erosion_step, erosion.minimum_step);
-        segment = joined(segment, erode_to(segment.value, segment.next_step, minimum_erosion_step));
+        segment = joined(segment, erode_to(segment.value, std::max(segment.next_step, minimum_erosion_step),
+                                           minimum_erosion_step));
       }
       result.iterations += segment.iterations;
       result.steps += segment.steps;

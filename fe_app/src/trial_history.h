@@ -78,6 +78,17 @@ public:
     return furthest;
   }
 
+  /// The larger F whose trial got further along the history than `progress` (−1: under gravity)
+  /// by half a smallest step at least, if one did: the times that step sequences sum to differ
+  /// in their last bits, and that is no trial outlasting another.
+  std::optional<double> outlasting(double factor, double progress, double smallest_step) const
+  {
+    const std::optional<std::pair<double, double>> furthest = furthest_above(factor);
+    if (furthest && furthest->second > progress + 0.5 * smallest_step)
+      return furthest->first;
+    return std::nullopt;
+  }
+
   /// Whether a trial that held should hand its state over (take_snapshot) with its record.
   bool keeps_states() const { return reuse_states_; }
 

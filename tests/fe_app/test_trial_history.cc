@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <sstream>
+#include <utility>
 
 using namespace suffusion::fe;
 
@@ -125,4 +126,22 @@ TEST(TrialHistory, FurthestAboveIsTheWeakerTrialThatGotFurthest)
   EXPECT_EQ(history.furthest_above(1.1)->second, 0.1);
   // Without reused states nothing is gone on from.
   EXPECT_EQ(history.usable(1.15, 0.2, 1.0, 1.0), nullptr);
+}
+
+// A weaker trial outlasts a stage only by half a smallest step or more: the 3D bay's F = 1.025
+// stopped at t = 0.12500000000000006 where F = 1.05 had stopped at 0.1250000000000001, the same
+// time summed from different steps, and went on with finer steps for nothing.
+TEST(TrialHistory, OutlastingNeedsHalfASmallestStepMore)
+{
+  TrialHistory<2> history(false);
+  TrialHistory<2>::Record failed;
+  failed.factor = 1.05;
+  failed.time = 0.3171875;
+  failed.time_reached = 0.1250000000000001;
+  history.store(std::move(failed));
+  EXPECT_FALSE(history.outlasting(1.025, 0.12500000000000006, 1.0 / 1024));
+  EXPECT_FALSE(history.outlasting(1.025, 0.125 - 0.4 / 1024, 1.0 / 1024));
+  EXPECT_EQ(history.outlasting(1.025, 0.125 - 1.0 / 1024, 1.0 / 1024), 1.05);
+  EXPECT_EQ(history.outlasting(1.025, -1.0, 1.0 / 1024), 1.05);  // a gravity failure
+  EXPECT_FALSE(history.outlasting(1.05, -1.0, 1.0 / 1024));      // its own record does not count
 }
