@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -71,11 +72,13 @@ TEST(CalibrationTargets, ScalesDefaultToTheTargetsSize) {
                                           "envelope_friction_deg": 0}})";
   const calibration::TargetSet set = calibration::read_targets(path);
   ASSERT_EQ(set.targets.size(), 3u);
-  for (const calibration::ScalarTarget& target : set.targets) {
-    if (target.name == "peak_contraction") EXPECT_DOUBLE_EQ(target.scale, 0.004);
-    if (target.name == "critical_state_ratio") EXPECT_DOUBLE_EQ(target.scale, 0.01);
-    if (target.name == "envelope_friction_deg") EXPECT_DOUBLE_EQ(target.scale, 1.0);
-  }
+  // Each target by name: a target missing from the set fails the test instead of skipping it.
+  std::map<std::string, double> scales;
+  for (const calibration::ScalarTarget& target : set.targets) scales[target.name] = target.scale;
+  ASSERT_EQ(scales.size(), 3u);
+  EXPECT_DOUBLE_EQ(scales.at("peak_contraction"), 0.004);
+  EXPECT_DOUBLE_EQ(scales.at("critical_state_ratio"), 0.01);
+  EXPECT_DOUBLE_EQ(scales.at("envelope_friction_deg"), 1.0);
   EXPECT_DOUBLE_EQ(set.p0, 100e3);
   EXPECT_EQ(set.envelope_pressures.size(), 3u);
   EXPECT_EQ(set.degraded_stress_ratios.size(), 7u);
