@@ -133,8 +133,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
   log << "Scene " << scene.file << ": " << dim << "D, " << triangulation.n_global_active_cells() << " cells, "
       << equilibrium.n_dofs() << " dofs (Q" << scene.element_degree << "), "
       << dealii::Utilities::MPI::n_mpi_processes(communicator) << " rank(s) × " << dealii::MultithreadInfo::n_threads()
-      << " thread(s); materials " << materials.description()
-      << std::endl;
+      << " thread(s); materials " << materials.description() << std::endl;
 
   nlohmann::json summary;
   summary["scene"] = scene.file;

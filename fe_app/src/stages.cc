@@ -244,10 +244,11 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     result = load_by_gravity(scene, equilibrium, reduced, 0.0, gravity_first_step, minimum_gravity_step, log,
                              scene.output.verbose);
     const double gravity_floor = scene.solver.minimum_step_fraction * gravity_first_step;
-    if (!result.reached)
-      trial.outlasted_by = outlasted(-1.0, minimum_gravity_step, gravity_floor);
-    if (trial.outlasted_by)
+    const std::optional<double> outlasting =
+      result.reached ? std::nullopt : outlasted(-1.0, minimum_gravity_step, gravity_floor);
+    if (outlasting)
     {
+      trial.outlasted_by = outlasting;
       minimum_gravity_step_taken = std::max(finer * minimum_gravity_step, gravity_floor);
       result = joined(result, load_by_gravity(scene, equilibrium, reduced, result.value,
                                               std::max(result.next_step, minimum_gravity_step_taken),
