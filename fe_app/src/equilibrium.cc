@@ -93,12 +93,14 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   , triangulation_(triangulation)
   , fe_(dealii::FE_Q<dim>(scene.element_degree), dim)
   , quadrature_(scene.element_degree + 1)
+  , mapping_(2)
   , dof_handler_(triangulation)
   , materials_(&materials)
   , pore_pressure_(pore_pressure)
 {
   linear_solver_ = scene.solver.linear_solver == "auto" ? (dim == 2 ? "direct" : "gmres-amg")
                                                          : scene.solver.linear_solver;
+  mapping_.initialize(dealii::MappingQ1<dim>(), triangulation_);
   dof_handler_.distribute_dofs(fe_);
   locally_owned_ = dof_handler_.locally_owned_dofs();
   dealii::DoFTools::extract_locally_relevant_dofs(dof_handler_, locally_relevant_);
@@ -177,7 +179,7 @@ void Equilibrium<dim>::setup_constraints()
 template <int dim>
 void Equilibrium<dim>::setup_states()
 {
-  dealii::FEValues<dim> fe_values(fe_, quadrature_, dealii::update_quadrature_points);
+  dealii::FEValues<dim> fe_values(mapping_, fe_, quadrature_, dealii::update_quadrature_points);
   for (const auto &cell : triangulation_.active_cell_iterators())
     if (cell->is_locally_owned())
     {
@@ -304,9 +306,10 @@ namespace
 template <int dim>
 struct AssemblyScratch
 {
-  AssemblyScratch(const dealii::FiniteElement<dim> &fe, const dealii::Quadrature<dim> &quadrature)
-    : fe_values(fe, quadrature, dealii::update_values | dealii::update_gradients | dealii::update_JxW_values)
-    , face_values(fe, dealii::QGauss<dim - 1>(fe.degree + 1),
+  AssemblyScratch(const dealii::Mapping<dim> &mapping, const dealii::FiniteElement<dim> &fe,
+                  const dealii::Quadrature<dim> &quadrature)
+    : fe_values(mapping, fe, quadrature, dealii::update_values | dealii::update_gradients | dealii::update_JxW_values)
+    , face_values(mapping, fe, dealii::QGauss<dim - 1>(fe.degree + 1),
                   dealii::update_values | dealii::update_quadrature_points | dealii::update_normal_vectors |
                     dealii::update_JxW_values)
     , strain_increments(quadrature.size())
@@ -320,7 +323,8 @@ struct AssemblyScratch
     , stiffness(fe.n_dofs_per_cell(), fe.n_dofs_per_cell())
   {
   }
-  AssemblyScratch(const AssemblyScratch &other) : AssemblyScratch(other.fe_values.get_fe(), other.fe_values.get_quadrature())
+  AssemblyScratch(const AssemblyScratch &other)
+    : AssemblyScratch(other.fe_values.get_mapping(), other.fe_values.get_fe(), other.fe_values.get_quadrature())
   {
   }
 
@@ -374,11 +378,10 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
 
   // The cells are shared among the rank's threads (WorkStream): the laws' updates, most of the
   // work, balance dynamically between them, which a partition between ranks cannot do as the
-  // costly points move. The copier adds the cells in their order, so the sums, and every answer,
-  // are the same for any number of threads from two up; one thread differs from them by
-  // round-off only (deal.II's FEValues reuse a translated cell's mapping data on one thread
-  // alone). Once a point refuses its increment the assembly is void, and the cells after it skip
-  // their laws.
+  // costly points move. The copier adds the cells in their order and each cell's values are
+  // computed afresh (mapping_), so the sums, and every answer, are the same for any number of
+  // threads. Once a point refuses its increment the assembly is void, and the cells after it
+  // skip their laws.
   std::atomic<bool> refused{false};
   const auto assemble_cell = [&](const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
                                  AssemblyScratch<dim> &scratch, AssemblyCopy &copy) {
@@ -456,7 +459,7 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   using OwnedCell = dealii::FilteredIterator<typename dealii::DoFHandler<dim>::active_cell_iterator>;
   dealii::WorkStream::run(OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.begin_active()),
                           OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.end()), assemble_cell,
-                          add_cell, AssemblyScratch<dim>(fe_, quadrature_), AssemblyCopy(dofs_per_cell));
+                          add_cell, AssemblyScratch<dim>(mapping_, fe_, quadrature_), AssemblyCopy(dofs_per_cell));
   system_rhs_.compress(dealii::VectorOperation::add);
   if (tangent)
     system_matrix_.compress(dealii::VectorOperation::add);

@@ -16,6 +16,7 @@
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q_cache.h>
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
@@ -165,6 +166,13 @@ private:
   Triangulation &triangulation_;
   dealii::FESystem<dim> fe_;
   dealii::QGauss<dim> quadrature_;
+  /// The cells' geometry for every FEValues: the bilinear (trilinear) cells as a cached mapping
+  /// of degree 2, not deal.II's MappingQ1. At degree 1 deal.II reuses a cell's mapping data for
+  /// the next cell on the same FEValues when it is a translation of it; which cells follow each
+  /// other on one FEValues depends on how many threads share the assembly, so the round-off, and
+  /// near a limit state a trial's outcome, depended on the thread count. At degree 2 every cell
+  /// is computed afresh; the cache spares recomputing its support points at each assembly.
+  dealii::MappingQCache<dim> mapping_;
   dealii::DoFHandler<dim> dof_handler_;
   dealii::IndexSet locally_owned_, locally_relevant_;
   dealii::AffineConstraints<double> constraints_;

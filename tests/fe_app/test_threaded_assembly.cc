@@ -1,8 +1,9 @@
 // The assembly shares a rank's cells among its threads (WorkStream), the cells added in their
-// order. With two threads and with three the Chang–Hicher dike's residual and tangent must be
-// the same to the last bit, however the cells fall to the threads. One thread differs from them
-// by round-off only: deal.II's FEValues reuse a cell's mapping data for a translated next cell
-// when, and only when, they run on one thread.
+// order. With one thread, two and three the Chang–Hicher dike's residual and tangent must be the
+// same to the last bit, however the cells fall to the threads. (With deal.II's degree-1 mapping
+// one thread differed by round-off: its FEValues reused a cell's mapping data for the translated
+// next cell, which on several threads often runs elsewhere; near a limit state that round-off
+// decided a strength-reduction trial, and the factor of safety moved by a bracket.)
 
 #include "problem.h"
 
@@ -52,8 +53,8 @@ TEST(ThreadedAssembly, AnyNumberOfThreadsGivesTheSameResidualAndTangent)
   const auto [residual_two, product_two] = assembled_on(2);
   const auto [residual_three, product_three] = assembled_on(3);
   ASSERT_GT(residual_one.linfty_norm(), 0);
+  EXPECT_EQ(difference(residual_one, residual_two), 0.0);
+  EXPECT_EQ(difference(product_one, product_two), 0.0);
   EXPECT_EQ(difference(residual_two, residual_three), 0.0);
   EXPECT_EQ(difference(product_two, product_three), 0.0);
-  EXPECT_LT(difference(residual_one, residual_two), 1e-10 * residual_one.linfty_norm());
-  EXPECT_LT(difference(product_one, product_two), 1e-10 * product_one.linfty_norm());
 }
