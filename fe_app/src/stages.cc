@@ -208,12 +208,19 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
   ContinuationResult &result = trial.continuation;
   result.failed_at = factor;
   constexpr double finer = 0.25;
-  // The larger F that got further than a stage that stopped at `progress` (−1: under gravity),
-  // where the stage may still go on with finer steps than `minimum` (never below the run's floor).
-  const auto outlasted = [&](double progress, double minimum, double floor) -> std::optional<double> {
-    if (!history || !(minimum > floor * (1 + 1e-12)))
-      return std::nullopt;
-    return history->outlasting(factor, progress, minimum);
+  // A stage that stopped at `progress` (−1: under gravity) where a trial at a larger F got further
+  // goes on from where it stopped, `continuation(from, first step, minimum step)`, with steps a
+  // quarter as small as `minimum` (never below the run's floor), which then stays its minimum.
+  const auto go_on_finer = [&](ContinuationResult &stage, double progress, double &minimum, double floor,
+                               const auto &continuation) {
+    if (stage.reached || !history || !(minimum > floor * (1 + 1e-12)))
+      return;
+    const std::optional<double> outlasting = history->outlasting(factor, progress, minimum);
+    if (!outlasting)
+      return;
+    trial.outlasted_by = outlasting;
+    minimum = std::max(finer * minimum, floor);
+    stage = joined(stage, continuation(stage.value, std::max(stage.next_step, minimum), minimum));
   };
 
   const typename TrialHistory<dim>::Record *known =
@@ -243,17 +250,11 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
     equilibrium.return_to_initial_state(reduced);
     result = load_by_gravity(scene, equilibrium, reduced, 0.0, gravity_first_step, minimum_gravity_step, log,
                              scene.output.verbose);
-    const double gravity_floor = scene.solver.minimum_step_fraction * gravity_first_step;
-    const std::optional<double> outlasting =
-      result.reached ? std::nullopt : outlasted(-1.0, minimum_gravity_step, gravity_floor);
-    if (outlasting)
-    {
-      trial.outlasted_by = outlasting;
-      minimum_gravity_step_taken = std::max(finer * minimum_gravity_step, gravity_floor);
-      result = joined(result, load_by_gravity(scene, equilibrium, reduced, result.value,
-                                              std::max(result.next_step, minimum_gravity_step_taken),
-                                              minimum_gravity_step_taken, log, scene.output.verbose));
-    }
+    go_on_finer(result, -1.0, minimum_gravity_step_taken, scene.solver.minimum_step_fraction * gravity_first_step,
+                [&](double from, double first_step, double minimum_step) {
+                  return load_by_gravity(scene, equilibrium, reduced, from, first_step, minimum_step, log,
+                                         scene.output.verbose);
+                });
     result.failed_at = factor;
   }
   bool held = known != nullptr || result.reached;
@@ -277,15 +278,7 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const Scene &scene, Equilibrium<
           });
       };
       ContinuationResult segment = erode_to(reached, step, minimum_erosion_step);
-      const std::optional<double> outlasting =
-        segment.reached ? std::nullopt : outlasted(segment.value, minimum_erosion_step, erosion.minimum_step);
-      if (outlasting)
-      {
-        trial.outlasted_by = outlasting;
-        minimum_erosion_step = std::max(finer * minimum_erosion_step, erosion.minimum_step);
-        segment = joined(segment, erode_to(segment.value, std::max(segment.next_step, minimum_erosion_step),
-                                           minimum_erosion_step));
-      }
+      go_on_finer(segment, segment.value, minimum_erosion_step, erosion.minimum_step, erode_to);
       result.iterations += segment.iterations;
       result.steps += segment.steps;
       result.cutbacks += segment.cutbacks;
