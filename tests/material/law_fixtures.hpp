@@ -23,20 +23,26 @@ inline ChangHicherState sheared_state(const ChangHicherLaw &law, double axial, i
   return state;
 }
 
-/// Central differences of the one-step integrator's end stress with respect to the strain.
+/// Central differences of the end stress with respect to the strain, of the one-step integrator
+/// or, with `substepped`, of the sub-stepping one.
 inline Matrix6 numerical_tangent(const ChangHicherLaw &law, const ChangHicherState &start,
-                                 const Vector6 &increment, double fe, const IntegrationOptions &options)
+                                 const Vector6 &increment, double fe, const IntegrationOptions &options,
+                                 bool substepped = false)
 {
   Matrix6 numerical;
   const double h = 1e-9;
+  const auto integrate = [&](const Vector6 &strain, ChangHicherState &end) {
+    return substepped ? law.integrate_substepped(start, strain, fe, end, nullptr, options)
+                      : law.integrate(start, strain, fe, end, nullptr, options);
+  };
   for (int j = 0; j < 6; ++j)
   {
     Vector6 plus = increment, minus = increment;
     plus[j] += h;
     minus[j] -= h;
     ChangHicherState end_plus, end_minus;
-    EXPECT_EQ(law.integrate(start, plus, fe, end_plus, nullptr, options).status, IntegrationStatus::ok);
-    EXPECT_EQ(law.integrate(start, minus, fe, end_minus, nullptr, options).status, IntegrationStatus::ok);
+    EXPECT_EQ(integrate(plus, end_plus).status, IntegrationStatus::ok);
+    EXPECT_EQ(integrate(minus, end_minus).status, IntegrationStatus::ok);
     numerical.col(j) = (end_plus.stress - end_minus.stress) / (2 * h);
   }
   return numerical;

@@ -131,6 +131,36 @@ TEST(ChangHicher, ConsistentTangentAlongTheTriaxialAndWithErosion)
   }
 }
 
+TEST(ChangHicher, ConsistentTangentOfASubsteppedIncrement)
+{
+  // An increment that the law splits into sub-steps hands back the derivative of its end stress
+  // through all of them (the chain rule through each sub-step's start state), not the last
+  // sub-step's own tangent: an FE Newton on it converges quadratically where points sub-step.
+  // Loading fifty usual steps at once, early in hardening and near the peak, with and without
+  // erosion, so that every start-state term acts (each one left out errs by 0.5 % to 99 %;
+  // the last sub-step's tangent by 1 % to 3.4 %).
+  const ChangHicherLaw law(seed);
+  // The differences see the sub-steps' sizes move with the strain as well, by ∝ the tolerance
+  // (1.5e-4 at 1e-5, 1e-5 at 1e-6, measured); at 1e-7 that is below 3e-5.
+  IntegrationOptions options;
+  options.tolerance = 1e-7;
+  for (const double axial : {0.004, 0.02})
+    for (const double fe : {0.0, 0.002})
+    {
+      const ChangHicherState start = sheared_state(law, axial, 40);
+      const Vector6 increment = 50 * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
+      ChangHicherState end;
+      Matrix6 tangent;
+      const IntegrationReport report = law.integrate_substepped(start, increment, fe, end, &tangent, options);
+      ASSERT_EQ(report.status, IntegrationStatus::ok);
+      EXPECT_GE(report.substeps, 6) << "axial " << axial << " fe " << fe;
+      EXPECT_EQ(end.tangent, tangent);  // the next step predicts with the whole increment's
+      const Matrix6 numerical = numerical_tangent(law, start, increment, fe, options, true);
+      EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-4)
+        << "axial " << axial << " fe " << fe << " substeps " << report.substeps << "\n" << tangent << "\n" << numerical;
+    }
+}
+
 TEST(ChangHicher, RotatedLoadingGivesTheRotatedResponse)
 {
   // Objectivity up to the rule's anisotropy: rotating a triaxial path rotates the stress

@@ -127,6 +127,27 @@ TEST(HertzMindlin, ConsistentTangentMatchesFiniteDifferencesInThePlasticRegime)
   }
 }
 
+TEST(HertzMindlin, ConsistentTangentOfASubsteppedIncrement)
+{
+  // As ChangHicher.ConsistentTangentOfASubsteppedIncrement, with the start terms of the
+  // hypoelastic shear increment in the chain as well.
+  const ChangHicherLaw law(hertz_mindlin_card());
+  const ChangHicherState start = sheared_state(law, 0.004, 40);
+  const Vector6 increment = 50 * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
+  IntegrationOptions options;
+  options.tolerance = 1e-7;  // the sub-steps' sizes move with the strain by ∝ the tolerance
+  for (const double fe : {0.0, 0.002})
+  {
+    ChangHicherState end;
+    Matrix6 tangent;
+    const IntegrationReport report = law.integrate_substepped(start, increment, fe, end, &tangent, options);
+    ASSERT_EQ(report.status, IntegrationStatus::ok);
+    EXPECT_GE(report.substeps, 6) << "fe " << fe;
+    const Matrix6 numerical = numerical_tangent(law, start, increment, fe, options, true);
+    EXPECT_LT((tangent - numerical).norm() / numerical.norm(), 1e-4) << "fe " << fe << " substeps " << report.substeps;
+  }
+}
+
 TEST(HertzMindlin, DrainedTriaxialKeepsThePlasticStrength)
 {
   // The contact elasticity changes the pre-peak stiffness, not the strength: with k_n at 100 kPa

@@ -78,9 +78,9 @@ public:
 
   /// The same increment, split into error-controlled sub-steps where one step would exceed the
   /// tolerance or fail to converge. Each sub-step may err by its share of the tolerance, so the
-  /// tolerance bounds the error of the whole increment. The tangent is then that of the last
-  /// sub-step (exact when no sub-step was needed). Reports failed when the sub-step would have
-  /// to fall below 1/max_substeps.
+  /// tolerance bounds the error of the whole increment. The tangent is the consistent one of the
+  /// whole increment, the chain rule through its sub-steps (at their sizes). Reports failed when
+  /// the sub-step would have to fall below 1/max_substeps.
   IntegrationReport integrate_substepped(const ChangHicherState &start,
                                          const Vector6 &strain_increment,
                                          double eroded_fraction_end, ChangHicherState &end,
@@ -182,6 +182,36 @@ private:
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;
+
+  /// How a sub-step's state depends on the strain Δε of the whole increment it is part of: what
+  /// the chain rule through the sub-steps carries, zero at the increment's start. The plastic
+  /// displacements never enter a step's equations, so they need no sensitivity.
+  struct IncrementSensitivity
+  {
+    Matrix6 stress = Matrix6::Zero();                                               ///< dσ/dΔε
+    Eigen::Array<double, padded_planes, 6> sliding = decltype(sliding)::Zero();    ///< dΔ^p/dΔε per plane
+    Eigen::Matrix<double, 1, 6> void_ratio = Eigen::Matrix<double, 1, 6>::Zero();  ///< de/dΔε
+  };
+  /// One sub-step's link of the chain: its share of Δε, where its start's sensitivity is read
+  /// and its end's written (on ok only). The first sub-step's start does not move with Δε, and
+  /// the last one's planes' sensitivity is not needed: both are skipped.
+  struct SubstepChain
+  {
+    double fraction = 1;
+    bool start_moves = true, sliding_needed = true;
+    const IncrementSensitivity *start = nullptr;
+    IncrementSensitivity *end = nullptr;
+  };
+  /// One implicit step (integrate), with the chain carried on when one is given and a tangent
+  /// is asked for.
+  IntegrationReport integrate_step(const ChangHicherState &start, const Vector6 &strain_increment,
+                                   double eroded_fraction_end, ChangHicherState &end, Matrix6 *tangent,
+                                   const IntegrationOptions &options, const SubstepChain *chain) const;
+  /// The end's sensitivity of a converged step: the step equations R(σ, e; σ_n, Δ^p_n, e_n,
+  /// fraction Δε) = 0 differentiated in every argument, with J = ∂R/∂σ factored in `lu`.
+  void propagate_sensitivity(const StepContext &step, const Evaluation &evaluation,
+                             const Eigen::PartialPivLU<Matrix6> &lu, const Vector6 &stress,
+                             const SubstepChain &chain) const;
 
   ChangHicherParameters parameters_;
   int plane_count_ = 0;
