@@ -25,6 +25,14 @@ Eigen::Matrix<double, 3, 6> spread_matrix(const Vector3 &m)
 
 const Vector6 voigt_identity = (Vector6() << 1, 1, 1, 0, 0, 0).finished();
 
+/// de/dΔε at a step's end from its start's, the step taking `fraction` of the increment's strain:
+/// ln(1+e) = ln v − ln(1−fe) and ln v moves by −fraction tr Δε (fe does not depend on the strain).
+Eigen::Matrix<double, 1, 6> void_ratio_sensitivity(const Eigen::Matrix<double, 1, 6> &start, double void_ratio_start,
+                                                   double void_ratio_end, double fraction)
+{
+  return (1 + void_ratio_end) * (start / (1 + void_ratio_start) - fraction * voigt_identity.transpose());
+}
+
 /// The contact force on one plane of dual m and normal n at a stress s: f = c s m (the caller
 /// passes c s, scaled once for all planes), its normal part f_n = f·n, the tangential vector
 /// f − f_n n and its magnitude T. The per-plane loops inline it, and the compiler turns them
@@ -931,8 +939,7 @@ IntegrationReport ChangHicherLaw::integrate_step(const ChangHicherState &start, 
         // The opened point's stress no longer depends on the strain; its history is kept.
         chain->end->stress.setZero();
         chain->end->sliding = chain->start->sliding;
-        chain->end->void_ratio =
-          (1 + e) * (chain->start->void_ratio / (1 + start.void_ratio) - chain->fraction * voigt_identity.transpose());
+        chain->end->void_ratio = void_ratio_sensitivity(chain->start->void_ratio, start.void_ratio, e, chain->fraction);
       }
       report.tension_cutoff = true;
       return report;
@@ -994,14 +1001,14 @@ void ChangHicherLaw::propagate_sensitivity(const StepContext &step, const Evalua
   const double l = parameters_.branch_length, c = step.scale, c_start = step.scale_start;
   const int lanes = lane_count_;
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
-  // ln(1+e) = ln v − ln(1−fe), and ln v moves by −fraction tr Δε.
-  end.void_ratio =
-    (1 + step.void_ratio) * (start.void_ratio / (1 + state.void_ratio) - fraction * voigt_identity.transpose());
+  end.void_ratio = void_ratio_sensitivity(start.void_ratio, state.void_ratio, step.void_ratio, fraction);
   Matrix6 right_hand_side = -evaluation.residual_void_ratio * end.void_ratio;
   right_hand_side.diagonal().array() += fraction;
 
+  // The end's forces serve the Hertz–Mindlin start terms and the planes' sensitivity, which the
+  // last sub-step skips.
+  const LocalForces end_forces = hertz_mindlin_ || chain.sliding_needed ? local_forces(c, stress) : LocalForces{};
   // The start's terms; none on an increment's first sub-step, whose start does not move.
-  const LocalForces end_forces = local_forces(c, stress);
   if (chain.start_moves)
   {
     const LocalForces start_forces = local_forces(c_start, state.stress);
