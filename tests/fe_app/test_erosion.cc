@@ -76,9 +76,8 @@ TEST(Erosion, VoidRatioFollowsTheSolidVolumeAtEveryPoint)
 
 namespace
 {
-nlohmann::json run_quietly(const std::string &scene_file, const std::string &name)
+nlohmann::json run_quietly(const Scene &scene, const std::string &name)
 {
-  const Scene scene = Scene::read(scene_file);
   const std::string folder = (std::filesystem::temp_directory_path() / ("suffusion_test_" + name)).string();
   // The run prints its progress: kept out of the test log.
   std::stringstream discarded;
@@ -87,7 +86,42 @@ nlohmann::json run_quietly(const std::string &scene_file, const std::string &nam
   std::cout.rdbuf(standard_output);
   return summary;
 }
+
+nlohmann::json run_quietly(const std::string &scene_file, const std::string &name)
+{
+  return run_quietly(Scene::read(scene_file), name);
+}
+
+/// The crest's motion in the last trial that held, over its motion under gravity alone.
+double held_motion_over_gravity(const nlohmann::json &summary)
+{
+  double motion = 0;
+  for (const auto &trial : summary["fos_at"][0]["trials"])
+    if (trial["held"].get<bool>() && trial["factor"].get<double>() == summary["fos_bracket"][0].get<double>())
+      motion = trial["monitor_motion"].get<double>();
+  const std::vector<double> gravity = summary["monitor_displacement_gravity"];
+  return motion / std::hypot(gravity[0], gravity[1]);
+}
 }  // namespace
+
+TEST(Erosion, ToeDrainEndsTheStrengthReductionOnAMechanism)
+{
+  // With the toe drain the downstream face has no seepage face, and the strength reduction ends
+  // on a mechanism: the same bracket whatever the trials' smallest step, and the crest moving
+  // far more in the last trial that held than under gravity (measured: 2.28 with 3 and 5
+  // halvings, 12.7 against 6.3 mm; without the drain the highest trial that holds moves it 1.2
+  // times, fe_app/README.md).
+  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/dike_toe_drain_fos_coarse.prm");
+  const nlohmann::json three = run_quietly(scene, "toe_drain_3");
+  scene.strength_reduction.rebuilt_trial_halvings = 5;
+  const nlohmann::json five = run_quietly(scene, "toe_drain_5");
+  ASSERT_TRUE(three.contains("fos_bracket")) << three.dump(2);
+  ASSERT_TRUE(five.contains("fos_bracket")) << five.dump(2);
+  EXPECT_EQ(three["fos_bracket"], five["fos_bracket"]);
+  EXPECT_GE(three["fos_initial"].get<double>(), 1.5);
+  EXPECT_GT(held_motion_over_gravity(three), 1.6);
+  EXPECT_GT(held_motion_over_gravity(five), 1.6);
+}
 
 TEST(Erosion, CoarseDikeHoldsLongerUnderCrestErosionThanUnderToeErosion)
 {
