@@ -106,11 +106,12 @@ double held_motion_over_gravity(const nlohmann::json &summary)
 
 TEST(Erosion, ToeDrainEndsTheStrengthReductionOnAMechanism)
 {
-  // With the toe drain the downstream face has no seepage face, and the strength reduction ends
-  // on a mechanism: the same bracket whatever the trials' smallest step, and the crest moving
-  // far more in the last trial that held than under gravity (measured: 2.28 with 3 and 5
-  // halvings, 12.7 against 6.3 mm; without the drain the highest trial that holds moves it 1.2
-  // times, fe_app/README.md).
+  // With the toe drain the downstream face has no seepage face, and on this coarse dike with the
+  // 2x21-plane card the strength reduction ends on a mechanism: the same bracket whatever the
+  // trials' smallest step, and the crest moving far more in the last trial that held than under
+  // gravity (measured: 2.28 with 3 and 5 halvings, 12.7 against 6.3 mm). Without the drain the
+  // highest trial that holds moves it 1.2 times; with the shipped 2x37-plane card at 1e-5 the
+  // fill's tip at the toe stops the trials at 1.68, 1.08 times (fe_app/README.md).
   Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/dike_toe_drain_fos_coarse.prm");
   const nlohmann::json three = run_quietly(scene, "toe_drain_3");
   scene.strength_reduction.rebuilt_trial_halvings = 5;
