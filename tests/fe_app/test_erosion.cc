@@ -112,7 +112,12 @@ TEST(Erosion, ToeDrainEndsTheStrengthReductionOnAMechanism)
   // gravity (measured: 2.28 with 3 and 5 halvings, 12.7 against 6.3 mm). Without the drain the
   // highest trial that holds moves it 1.2 times; with the shipped 2x37-plane card at 1e-5 the
   // fill's tip at the toe stops the trials at 1.68, 1.08 times (fe_app/README.md).
-  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/dike_toe_drain_fos_coarse.prm");
+  // The trial-history test's coarse dike (its 2x21-plane card at 1e-4), before erosion only,
+  // with the phreatic line of fe_app/scenes/toe_drain.prm and a final bracket 0.0625 wide.
+  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/dike_toe_fos_coarse.prm");
+  scene.pore_pressure.phreatic_surface = "0, 5; 35, 5; 56, 0; 80, 0";
+  scene.erosion.enabled = false;
+  scene.strength_reduction.tolerance = 0.05;
   const nlohmann::json three = run_quietly(scene, "toe_drain_3");
   scene.strength_reduction.rebuilt_trial_halvings = 5;
   const nlohmann::json five = run_quietly(scene, "toe_drain_5");
