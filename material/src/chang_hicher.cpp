@@ -753,6 +753,14 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolera
   constexpr int max_iterations = 30;
   const double final_correction = std::sqrt(tolerance.converged);  // its square is the tolerance
   bool chord = false;  // the current iterate has no Jacobian: its correction uses the last factors
+  // Where planes sit at neutral loading the iterates can alternate between two sets of loading
+  // planes with a residual that no longer falls; such a step needs sub-steps, and the iterations
+  // left to the cap would be wasted. Give up after `stall_limit` iterations without a residual
+  // below `stall_fraction` of the smallest so far.
+  constexpr int stall_limit = 5;
+  constexpr double stall_fraction = 0.9;
+  double smallest_residual = current->residual.norm();
+  int stalled = 0;
   for (iterations = 1; iterations <= max_iterations; ++iterations)
   {
     if (!chord)
@@ -832,6 +840,11 @@ bool ChangHicherLaw::solve_stress(const StepContext &context, const NewtonTolera
       return false;
     stress += step * correction;
     std::swap(current, trial);
+    const double residual_now = current->residual.norm();
+    if (residual_now < stall_fraction * smallest_residual)
+      smallest_residual = residual_now, stalled = 0;
+    else if (++stalled >= stall_limit)
+      return false;
   }
   return false;
 }
@@ -1214,6 +1227,7 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
   IncrementSensitivity sensitivity[2];
   IncrementSensitivity *current_sensitivity = &sensitivity[0], *next_sensitivity = &sensitivity[1];
   bool opened_last = false;  // the last sub-step opened the point: its tangent is the opened one
+  bool after_refusal = false;  // the last attempt was refused: the next accepted one does not grow
   while (done < 1)
   {
     fraction = std::min(fraction, 1 - done);
@@ -1237,9 +1251,13 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
       ++total.substeps;
       total.error_estimate = step.error_estimate;
       total.tension_cutoff = total.tension_cutoff || step.tension_cutoff;
-      // Local error ∝ h³ against an allowance ∝ h: the step scales with the square root.
+      // Local error ∝ h³ against an allowance ∝ h: the step scales with the square root. Right
+      // after a refusal it does not grow (Sloan et al. 2001): where the local Newton cycles the
+      // size that converges is barely below the one refused, and a refusal costs the iterations
+      // of several accepted sub-steps.
       const double grow = step.error_estimate > 0 ? 0.9 * std::sqrt(share.tolerance / step.error_estimate) : 2.0;
-      fraction *= std::clamp(grow, 0.2, 2.0);
+      fraction *= std::clamp(grow, 0.2, after_refusal ? 1.0 : 2.0);
+      after_refusal = false;
       continue;
     }
     if (step.status == IntegrationStatus::failed)
@@ -1248,6 +1266,7 @@ IntegrationReport ChangHicherLaw::integrate_substepped(const ChangHicherState &s
       return total;
     }
     fraction *= step.suggested_step_factor;
+    after_refusal = true;
     if (fraction < smallest)
     {
       total.status = IntegrationStatus::failed;
