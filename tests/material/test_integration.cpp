@@ -1,10 +1,13 @@
 // The hard cases of MODEL.md: the integrator survives them, or says it cannot, never garbage.
 
 #include "load_tests.hpp"
+#include "suffusion/material/card.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <fstream>
 #include <random>
 #include <thread>
 
@@ -243,6 +246,63 @@ TEST(HardCases, ErosionAtFixedStrainRelaxesAPointOnItsAsymptote)
     fine = next;
   }
   EXPECT_LT((one_step.stress - fine.stress).norm() / fine.stress.norm(), 1e-3);
+}
+
+TEST(HardCases, AToePointAtNeutralLoadingSubstepsWithoutCyclingItsLocalNewton)
+{
+  // A point of the default dike's fill at the toe's tip, p' = 15.6 kPa, mobilised to 0.985 of
+  // its asymptote with several planes at neutral loading, and the erosion increment that the FE
+  // law (sub-steps to 1/4096) refused there (tests/material/data/dike_toe_point.json). Its local
+  // Newton alternates between two sets of loading planes unless the sub-step is tiny. Before the
+  // stall rule each refused sub-step ran the cap of 30 iterations twice: 34.9 iterations per
+  // accepted sub-step (4,271 sub-steps), 403 for the FE's refusal; now 12.8 (134 sub-steps) and
+  // 137. The end stress itself is not checked against a finer reference: at such a point it
+  // moves with the partition of the increment by 1e-4 to 2e-2 (measured over partitions into 3,
+  // 10 and 30 parts at tolerance 1e-8), the planes near neutral loading switching on one
+  // partition and not on another.
+  const MaterialCard card = read_card(SUFFUSION_SOURCE_DIR "/material/cards/dike_fill.json");
+  const ChangHicherLaw law(std::get<ChangHicherParameters>(card.parameters));
+  std::ifstream in(SUFFUSION_SOURCE_DIR "/tests/material/data/dike_toe_point.json");
+  ASSERT_TRUE(in.good());
+  const nlohmann::json point = nlohmann::json::parse(in);
+  ChangHicherState start;
+  const auto read = [&](const char *key, double *out, std::size_t n) {
+    ASSERT_EQ(point[key].size(), n) << key;
+    for (std::size_t i = 0; i < n; ++i)
+      out[i] = point[key][i].get<double>();
+  };
+  read("stress", start.stress.data(), 6);
+  read("tangent", start.tangent.data(), 36);
+  const std::size_t planes = law.n_planes();
+  read("sliding", start.sliding.data(), planes);
+  ASSERT_EQ(point["plastic_displacement"].size(), planes);
+  for (std::size_t k = 0; k < planes; ++k)
+    for (int i = 0; i < 3; ++i)
+      start.plastic_displacement[k][i] = point["plastic_displacement"][k][i].get<double>();
+  start.void_ratio = point["void_ratio"].get<double>();
+  start.eroded_fraction = point["eroded_fraction"].get<double>();
+  start.specific_volume = point["specific_volume"].get<double>();
+  start.error_coefficient = point["error_coefficient"].get<double>();
+  Vector6 increment;
+  read("strain_increment", increment.data(), 6);
+  const double fe_end = point["eroded_fraction_end"].get<double>();
+  ASSERT_GT(law.max_mobilised_ratio(start), 0.98);
+
+  ChangHicherState end;
+  Matrix6 tangent;
+  const IntegrationReport report = law.integrate_substepped(start, increment, fe_end, end, &tangent, IntegrationOptions{});
+  ASSERT_EQ(report.status, IntegrationStatus::ok);
+  expect_admissible(law, end);
+  EXPECT_TRUE(tangent.allFinite());
+  EXPECT_NEAR(end.eroded_fraction, fe_end, 1e-15);
+  EXPECT_GT(report.substeps, 50);  // a hard increment
+  EXPECT_LT(static_cast<double>(report.newton_iterations) / report.substeps, 20.0);
+
+  IntegrationOptions finite_element;
+  finite_element.max_substeps = 4096;  // ChangHicherMaterial's
+  const IntegrationReport refused = law.integrate_substepped(start, increment, fe_end, end, &tangent, finite_element);
+  EXPECT_EQ(refused.status, IntegrationStatus::failed);
+  EXPECT_LT(refused.newton_iterations, 250);
 }
 
 TEST(HardCases, UndrainedLoadingIsIsochoric)
