@@ -2,6 +2,7 @@
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/multithread_info.h>
+#include <deal.II/base/parallel.h>
 #include <deal.II/base/work_stream.h>
 #include <deal.II/grid/filtered_iterator.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -21,6 +22,7 @@
 #include <Epetra_MultiVector.h>
 #include <Teuchos_ParameterList.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -318,6 +320,7 @@ struct AssemblyScratch
     , start(quadrature.size())
     , end(quadrature.size())
     , tangents(quadrature.size())
+    , point_status(quadrature.size())
     , shape_strain(StrainSpace<dim>::size, fe.n_dofs_per_cell())
     , tangent_shape_strain(StrainSpace<dim>::size, fe.n_dofs_per_cell())
     , stiffness(fe.n_dofs_per_cell(), fe.n_dofs_per_cell())
@@ -336,6 +339,7 @@ struct AssemblyScratch
   std::vector<const material::MaterialState *> start;
   std::vector<material::MaterialState *> end;
   std::vector<Matrix6> tangents;
+  std::vector<material::IntegrationStatus> point_status;
   /// The strains of the shape functions as the columns of B: the cell matrix is the sum over the
   /// points of Bᵀ (D JxW) B, one matrix product each (81 × 6 × 81 for Q2 in 3D), which Eigen
   /// vectorises; a double loop over the dof pairs was the larger part of a 3D assembly.
@@ -400,12 +404,24 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
       scratch.eroded_fraction[q] = data[q]->eroded_fraction;
     }
     const auto material_start = std::chrono::steady_clock::now();
-    const material::BatchReport report =
-      request.materials->law(cell->material_id())
-        .integrate({n_points, scratch.start.data(), scratch.material_increments.data(), scratch.eroded_fraction.data(),
-                    scratch.end.data(), tangent ? scratch.tangents.data() : nullptr});
+    // One point at a time, shared among the threads: near a limit state a few points of one
+    // cell take most of an assembly's law time, and a cell's points in a row kept the other
+    // threads waiting for that cell.
+    const material::MaterialLaw &law = request.materials->law(cell->material_id());
+    dealii::parallel::apply_to_subranges(
+      0u, n_points,
+      [&](const unsigned int begin, const unsigned int end) {
+        for (unsigned int q = begin; q < end; ++q)
+          scratch.point_status[q] =
+            law
+              .integrate({1, &scratch.start[q], &scratch.material_increments[q], &scratch.eroded_fraction[q],
+                          &scratch.end[q], tangent ? &scratch.tangents[q] : nullptr})
+              .status;
+      },
+      1);
     copy.material_seconds = seconds_since(material_start);
-    if (report.status != material::IntegrationStatus::ok)
+    if (std::any_of(scratch.point_status.begin(), scratch.point_status.end(),
+                    [](const material::IntegrationStatus status) { return status != material::IntegrationStatus::ok; }))
     {
       refused = true;
       return;
@@ -459,7 +475,8 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   using OwnedCell = dealii::FilteredIterator<typename dealii::DoFHandler<dim>::active_cell_iterator>;
   dealii::WorkStream::run(OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.begin_active()),
                           OwnedCell(dealii::IteratorFilters::LocallyOwnedCell(), dof_handler_.end()), assemble_cell,
-                          add_cell, AssemblyScratch<dim>(mapping_, fe_, quadrature_), AssemblyCopy(dofs_per_cell));
+                          add_cell, AssemblyScratch<dim>(mapping_, fe_, quadrature_), AssemblyCopy(dofs_per_cell),
+                          2 * dealii::MultithreadInfo::n_threads(), 1);
   system_rhs_.compress(dealii::VectorOperation::add);
   if (tangent)
     system_matrix_.compress(dealii::VectorOperation::add);
