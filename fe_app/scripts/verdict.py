@@ -3,6 +3,7 @@ the wall time and where the outputs are.
 
 usage: verdict.py OUTPUT_DIR [OUTPUT_DIR ...]   (each a suffusion-fe output folder)"""
 import json
+import math
 import sys
 
 
@@ -10,10 +11,29 @@ def number(value, digits):
     return "-" if value is None else f"{value:.{digits}f}"
 
 
+def motion_at_limit(summary):
+    """How far the monitor moved in the strongest-reduced trial that held, against the unreduced
+    gravity loading's motion: a mechanism forming near the limit shows as a motion that grows
+    (the drained dike: 1.73 at F = 2.19), a trial stopped before one forms as a motion barely
+    above 1 (the default dike: 1.04 at F = 1.31). Rebuilt trials start from zero displacement,
+    as the gravity loading does, so the two compare."""
+    gravity = summary.get("monitor_displacement_gravity")
+    entries = summary.get("fos_at", [])
+    if not gravity or not entries or entries[0]["t"] != 0:
+        return ""
+    held = [trial for trial in entries[0].get("trials", []) if trial["held"] and trial.get("monitor_motion")]
+    scale = math.hypot(*gravity)
+    if not held or not scale > 0:
+        return ""
+    strongest = max(held, key=lambda trial: trial["factor"])
+    return (f"  (monitor motion at F = {strongest['factor']:.4f}: {strongest['monitor_motion'] / scale:.2f} × "
+            f"that at F = 1)")
+
+
 def verdict(folder):
     with open(f"{folder}/summary.json") as file:
         summary = json.load(file)
-    rows = [("FoS before erosion", number(summary.get("fos_initial"), 3))]
+    rows = [("FoS before erosion", number(summary.get("fos_initial"), 3) + motion_at_limit(summary))]
     for entry in summary.get("fos_at", [])[1:]:
         when = f"t = {entry['t']:.4f}"
         if not entry["label"].startswith("t ="):

@@ -28,3 +28,7 @@ target_compile_definitions(test_fe_command_line PRIVATE
   SUFFUSION_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(test_fe_command_line suffusion-fe)
 gtest_discover_tests(test_fe_command_line DISCOVERY_TIMEOUT 60)
+
+# The verdict table that `make run` prints (fe_app/scripts/verdict.py), on made-up summaries.
+add_test(NAME fe_verdict_table
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/verdict_test.py ${PROJECT_SOURCE_DIR})
