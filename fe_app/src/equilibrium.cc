@@ -380,12 +380,13 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
   const dealii::Tensor<1, dim> gravity = body_force_direction();
   using Strain = StrainSpace<dim>;
 
-  // The cells are shared among the rank's threads (WorkStream): the laws' updates, most of the
-  // work, balance dynamically between them, which a partition between ranks cannot do as the
-  // costly points move. The copier adds the cells in their order and each cell's values are
-  // computed afresh (mapping_), so the sums, and every answer, are the same for any number of
-  // threads. Once a point refuses its increment the assembly is void, and the cells after it
-  // skip their laws.
+  // The cells are shared among the rank's threads (WorkStream), one cell per chunk: the laws'
+  // updates, most of the work, balance dynamically between them, which a partition between
+  // ranks cannot do as the costly points move; chunks of deal.II's default eight cells put the
+  // toe's few costly cells on one thread. The copier adds the cells in their order and each
+  // cell's values are computed afresh (mapping_), so the sums, and every answer, are the same
+  // for any number of threads. Once a point refuses its increment the assembly is void, and the
+  // cells after it skip their laws.
   std::atomic<bool> refused{false};
   const auto assemble_cell = [&](const typename dealii::DoFHandler<dim>::active_cell_iterator &cell,
                                  AssemblyScratch<dim> &scratch, AssemblyCopy &copy) {
@@ -406,7 +407,8 @@ bool Equilibrium<dim>::assemble(const StepRequest &request, const Vector &increm
     const auto material_start = std::chrono::steady_clock::now();
     // One point at a time, shared among the threads: near a limit state a few points of one
     // cell take most of an assembly's law time, and a cell's points in a row kept the other
-    // threads waiting for that cell.
+    // threads waiting for that cell. The laws' batches share no work between their points, so a
+    // batch of one costs what a point of a larger batch does.
     const material::MaterialLaw &law = request.materials->law(cell->material_id());
     dealii::parallel::apply_to_subranges(
       0u, n_points,
