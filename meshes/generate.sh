@@ -4,14 +4,14 @@
 #
 # usage: meshes/generate.sh [NAME [h [OUT.msh]]]
 #   no argument      every NAME.geo -> NAME.msh at its default size (the committed meshes)
-#   NAME             one geometry: griffiths_lane_ex1 | ssnp006_slope | dike (or all)
+#   NAME             one geometry: griffiths_lane_ex1 | ssnp006_slope | dike | dike_rock_toe (or all)
 #   h                mesh size override (gmsh -setnumber h); the mesh is then written to
 #                    NAME_h<h>.msh (not over the committed one) unless OUT.msh is given
 # Needs Debian's gmsh (4.8.4 tested): apt-get install gmsh
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-names=(griffiths_lane_ex1 ssnp006_slope dike)
+names=(griffiths_lane_ex1 ssnp006_slope dike dike_rock_toe)
 
 usage() { echo "usage: $0 [NAME [h [OUT.msh]]]   NAME: ${names[*]} | all" >&2; exit 2; }
 
@@ -20,6 +20,7 @@ tags() {
   case "$1" in
     griffiths_lane_ex1|ssnp006_slope) echo "1 1,2,4" ;;
     dike) echo "1,2 1,2,3,4" ;;
+    dike_rock_toe) echo "1,2,3 1,2,3,4" ;;
   esac
 }
 
