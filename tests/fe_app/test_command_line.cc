@@ -121,6 +121,28 @@ TEST(CommandLine, BadScenesExitTwoNamingTheFileAndTheEntryAndWriteNoSummary)
   }
 }
 
+TEST(CommandLine, EveryShippedSceneChecks)
+{
+  // fe_app/scenes as a user gets them: every scene, its cards and its mesh file found and valid
+  // (a renamed mesh or card, or a material id without a card, exits 2).
+  const std::filesystem::path shipped = std::filesystem::path(SUFFUSION_TEST_SCENES) / ".." / ".." / ".." / "fe_app" / "scenes";
+  std::string arguments = "--check";
+  unsigned int scenes = 0;
+  for (const auto &entry : std::filesystem::directory_iterator(shipped))
+    if (entry.path().extension() == ".prm")
+    {
+      arguments += " " + entry.path().string();
+      ++scenes;
+    }
+  ASSERT_GE(scenes, 9u);
+  const CommandResult result = run(arguments);
+  EXPECT_EQ(result.status, 0) << result.output;
+  std::size_t valid = 0;
+  for (std::size_t at = result.output.find(": valid"); at != std::string::npos; at = result.output.find(": valid", at + 1))
+    ++valid;
+  EXPECT_EQ(valid, scenes) << result.output;
+}
+
 const std::string mpirun = "OMP_NUM_THREADS=1 mpirun --allow-run-as-root --oversubscribe -np ";
 
 nlohmann::json read_summary(const std::string &path)
@@ -147,6 +169,21 @@ TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafety)
   EXPECT_EQ(b["ranks"], 2);
   EXPECT_NEAR(a["fos_initial"].get<double>(), b["fos_initial"].get<double>(), 0.005);
   EXPECT_TRUE(std::filesystem::exists(folder + "/two/solution-0000.0001.vtu"));
+}
+
+TEST(CommandLine, OneAndTwoRanksGiveTheSameFactorOfSafetyOfTheRockToeDike)
+{
+  // The Chang–Hicher fill's rebuilt trials, on the coarse dike with a rock toe (no wedge of fill
+  // at the toe): within 0.01 on 1 and 2 ranks, its bisection's brackets 0.008 wide. Measured:
+  // 1.7930 [1.7891, 1.7969] on both, in 42 and 33 s (the default coarse dike with the same card
+  // and controls: 1.8789 on both).
+  const std::string folder = fresh_folder("rock_toe_ranks");
+  const auto [a, b] = run_on_one_and_two_ranks(SUFFUSION_TEST_SCENES "/rock_toe_coarse.prm", folder);
+  ASSERT_TRUE(a.contains("fos_initial") && b.contains("fos_initial")) << a.dump(2) << b.dump(2);
+  EXPECT_EQ(b["ranks"], 2);
+  EXPECT_GE(a["fos_initial"].get<double>(), 1.2);
+  EXPECT_LE(a["fos_initial"].get<double>(), 2.0);
+  EXPECT_NEAR(a["fos_initial"].get<double>(), b["fos_initial"].get<double>(), 0.01);
 }
 
 TEST(CommandLine, TwoRanksShareTheLawsWorkNotTheCells)
