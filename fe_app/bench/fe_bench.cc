@@ -2,7 +2,7 @@
 // application. Runs the validation scenes with overridden settings (mesh, element degree, load
 // increments, bisection tolerance, Newton ceiling, linear solver), the coarse dike's erosion
 // (contact-plane rule, erosion step, three meshes; 1 against 2 ranks) and the default scene with
-// its factors of safety (mesh, erosion step), and prints one markdown table per study on rank 0:
+// its factors of safety (mesh, erosion step), the dike with a rock toe, and prints one markdown table per study on rank 0:
 // per row the setting, cells, dofs, FoS, its error against the reference named in the title, the
 // bracket, the study's own columns, Newton iterations, the wall time and its split. Results and commands:
 // fe_app/README.md ("Validation and benchmarks") and fe_app/bench/latest.md.
@@ -428,10 +428,9 @@ Table erosion_table(const std::string &out_dir, MPI_Comm communicator)
   return table;
 }
 
-/// The default scene itself (strength reduction before erosion, at t = 0.05 and just before the
-/// erosion stops): its factors of safety and where it fails against the mesh and the erosion step.
-/// Each row is a full run of the scene (minutes): run it on its own.
-Table erosion_factor_of_safety_table()
+/// The columns of a scene with strength reduction before erosion, at t = 0.05 and just before the
+/// erosion stops (the FoS column: before erosion).
+std::vector<Column> erosion_factor_of_safety_columns()
 {
   const auto fos_labelled = [](const std::string &label) {
     return [label](const json &summary) {
@@ -441,16 +440,27 @@ Table erosion_factor_of_safety_table()
       return std::string("—");
     };
   };
-  const std::vector<Column> columns = {
-    {"FoS at t = 0.05", fos_labelled("t = 0.0500")},
-    {"FoS before the stop", fos_labelled("just before failure")},
-    {"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
-    {"verdict", [](const json &summary) { return std::string(summary["failed"].get<bool>() ? "failure" : "no failure"); }}};
+  return {{"FoS at t = 0.05", fos_labelled("t = 0.0500")},
+          {"FoS before the stop", fos_labelled("just before failure")},
+          {"fe reached", [](const json &summary) { return format("%.4f", summary["erosion"]["fe_max_reached"].get<double>()); }},
+          {"verdict", [](const json &summary) { return std::string(summary["failed"].get<bool>() ? "failure" : "no failure"); }}};
+}
+
+Table erosion_factor_of_safety_table(const std::string &key, const std::string &title)
+{
+  return {key, title, "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {},
+          erosion_factor_of_safety_columns()};
+}
+
+/// The default scene itself: its factors of safety and where it fails against the mesh, the
+/// erosion step and the trials' controls. Each row is a full run of the scene (minutes): run it
+/// on its own.
+Table default_scene_table()
+{
   const std::string default_scene = repository + "/fe_app/scenes/default.prm";
-  Table table{"erosion_fos",
-              "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and "
-              "the erosion failure against the mesh and the erosion step (FoS column: before erosion)",
-              "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {}, columns};
+  Table table = erosion_factor_of_safety_table(
+    "erosion_fos", "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and "
+                   "the erosion failure against the mesh and the erosion step (FoS column: before erosion)");
   table.rows.push_back({"h = 2 m", scene_with(default_scene, [](Scene &scene) {
                           scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
                         })});
@@ -480,6 +490,30 @@ Table erosion_factor_of_safety_table()
                                 scene.solver.stall_iterations = stall;
                                 scene.strength_reduction.rebuilt_trial_halvings = halvings;
                               })});
+  return table;
+}
+
+/// The dike with a rock toe, whose factors of safety are a slip's: the same answers against the
+/// mesh (three of them), the trials' smallest step and the bisection's bracket, where the default
+/// scene's move with each. Run it on 1 and on 2 ranks.
+Table rock_toe_table()
+{
+  const std::string rock_toe_scene = repository + "/fe_app/scenes/rock_toe.prm";
+  Table table = erosion_factor_of_safety_table(
+    "rock_toe", "The dike with a rock toe (suffusion zone in the fill against it; Q2, MUMPS): factors of safety and "
+                "the erosion failure against the mesh and the trials' controls (FoS column: before erosion)");
+  table.rows.push_back({"h = 2 m", scene_with(rock_toe_scene, [](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/dike_rock_toe_h2.msh";
+                        })});
+  const Scene shipped = scene_with(rock_toe_scene);
+  table.rows.push_back({"h = 1 m (the scene as shipped)", shipped});
+  table.rows.push_back({"h = 1 m, trial halvings " + std::to_string(shipped.strength_reduction.rebuilt_trial_halvings + 2),
+                        scene_with(rock_toe_scene, [](Scene &scene) { scene.strength_reduction.rebuilt_trial_halvings += 2; })});
+  table.rows.push_back({"h = 1 m, tolerance " + format("%g", shipped.strength_reduction.tolerance * 2) + " (default.prm's)",
+                        scene_with(rock_toe_scene, [](Scene &scene) { scene.strength_reduction.tolerance *= 2; })});
+  table.rows.push_back({"h = 0.5 m (the shipped mesh refined once)", scene_with(rock_toe_scene, [](Scene &scene) {
+                          scene.geometry.global_refinement = 1;
+                        })});
   return table;
 }
 
@@ -541,7 +575,9 @@ std::vector<Table> tables_named(const std::string &name, const std::string &out_
   if (wanted("erosion"))
     tables.push_back(erosion_table(out_dir, communicator));
   if (wanted("erosion_fos"))
-    tables.push_back(erosion_factor_of_safety_table());
+    tables.push_back(default_scene_table());
+  if (wanted("rock_toe"))
+    tables.push_back(rock_toe_table());
   return tables;
 }
 }  // namespace
@@ -561,7 +597,7 @@ int main(int argc, char **argv)
   app.add_option("--table", table_name, "The study")
     ->required()
     ->check(CLI::IsMember({"validation", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
-                           "ranks", "erosion", "erosion_fos", "all"}));
+                           "ranks", "erosion", "erosion_fos", "rock_toe", "all"}));
   app.add_option("--out-dir", out_dir, "Folder of the runs' outputs (scratch)");
   app.add_option("--repeat", repeats, "Runs per row; the row shows the run of median wall time")
     ->check(CLI::Range(1u, 100u));
