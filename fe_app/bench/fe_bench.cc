@@ -446,10 +446,17 @@ std::vector<Column> erosion_factor_of_safety_columns()
           {"verdict", [](const json &summary) { return std::string(summary["failed"].get<bool>() ? "failure" : "no failure"); }}};
 }
 
-Table erosion_factor_of_safety_table(const std::string &key, const std::string &title)
+/// A table of full runs of an erosion scene with its strength reductions, the first row the scene
+/// on its coarse mesh (h = 2 m).
+Table erosion_scene_table(const std::string &key, const std::string &title, const std::string &scene_file,
+                          const std::string &coarse_mesh)
 {
-  return {key, title, "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {},
-          erosion_factor_of_safety_columns()};
+  Table table{key, title, "setting", [](const Scene &, const json &, MPI_Comm) { return std::optional<double>(); }, {},
+              erosion_factor_of_safety_columns()};
+  table.rows.push_back({"h = 2 m", scene_with(scene_file, [coarse_mesh](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/" + coarse_mesh;
+                        })});
+  return table;
 }
 
 /// The default scene itself: its factors of safety and where it fails against the mesh, the
@@ -458,12 +465,11 @@ Table erosion_factor_of_safety_table(const std::string &key, const std::string &
 Table default_scene_table()
 {
   const std::string default_scene = repository + "/fe_app/scenes/default.prm";
-  Table table = erosion_factor_of_safety_table(
-    "erosion_fos", "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and "
-                   "the erosion failure against the mesh and the erosion step (FoS column: before erosion)");
-  table.rows.push_back({"h = 2 m", scene_with(default_scene, [](Scene &scene) {
-                          scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
-                        })});
+  Table table = erosion_scene_table(
+    "erosion_fos",
+    "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and the erosion "
+    "failure against the mesh and the erosion step (FoS column: before erosion)",
+    default_scene, "dike_h2.msh");
   table.rows.push_back({"h = 2 m, erosion steps halved (first 0.025, largest 0.05)",
                         scene_with(default_scene, [](Scene &scene) {
                           scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
@@ -493,18 +499,17 @@ Table default_scene_table()
   return table;
 }
 
-/// The dike with a rock toe, whose factors of safety are a slip's: the same answers against the
-/// mesh (three of them), the trials' smallest step and the bisection's bracket, where the default
-/// scene's move with each. Run it on 1 and on 2 ranks.
+/// The dike with a rock toe (no wedge of fill at the toe): its factors of safety and failure
+/// against three meshes, the trials' smallest step and the bisection's bracket, each of which
+/// moves the default scene's answers. Run it on 1 and on 2 ranks.
 Table rock_toe_table()
 {
   const std::string rock_toe_scene = repository + "/fe_app/scenes/rock_toe.prm";
-  Table table = erosion_factor_of_safety_table(
-    "rock_toe", "The dike with a rock toe (suffusion zone in the fill against it; Q2, MUMPS): factors of safety and "
-                "the erosion failure against the mesh and the trials' controls (FoS column: before erosion)");
-  table.rows.push_back({"h = 2 m", scene_with(rock_toe_scene, [](Scene &scene) {
-                          scene.geometry.mesh_file = repository + "/meshes/dike_rock_toe_h2.msh";
-                        })});
+  Table table = erosion_scene_table(
+    "rock_toe",
+    "The dike with a rock toe (suffusion zone in the fill against it; Q2, MUMPS): factors of safety and the erosion "
+    "failure against the mesh and the trials' controls (FoS column: before erosion)",
+    rock_toe_scene, "dike_rock_toe_h2.msh");
   const Scene shipped = scene_with(rock_toe_scene);
   table.rows.push_back({"h = 1 m (the scene as shipped)", shipped});
   table.rows.push_back({"h = 1 m, trial halvings " + std::to_string(shipped.strength_reduction.rebuilt_trial_halvings + 2),
