@@ -51,12 +51,20 @@ def main(csv_path, png_path):
     centre_y = y.reshape(-1, 4).mean(axis=1)
     centre_ux = ux.reshape(-1, 4).mean(axis=1)
     centre_uy = uy.reshape(-1, 4).mean(axis=1)
-    moving = np.hypot(centre_ux, centre_uy) > 0.1 * peak
-    stride = max(1, int(moving.sum() / 60))
-    chosen = np.flatnonzero(moving)[::stride]
-    # The largest arrow is a twentieth of the domain's larger side, whatever its shape.
+    speed = np.hypot(centre_ux, centre_uy)
+    # The largest arrow is a sixth of the domain's smaller side, and the arrows stand on a grid of
+    # that spacing, one per square (its fastest cell): longer arrows, or arrows picked by cell
+    # number where the cells are small, overlapped into a white patch over the slip band.
+    spacing = min(width, height) / 6
+    moving = np.flatnonzero(speed > 0.1 * peak)
+    squares = {}
+    for cell in moving:
+        square = (int((centre_x[cell] - x.min()) // spacing), int((centre_y[cell] - y.min()) // spacing))
+        if square not in squares or speed[cell] > speed[squares[square]]:
+            squares[square] = cell
+    chosen = np.array(sorted(squares.values()), dtype=int)
     axes.quiver(centre_x[chosen], centre_y[chosen], centre_ux[chosen], centre_uy[chosen], color="white",
-                angles="xy", scale_units="xy", scale=peak / (max(width, height) / 20), width=0.004, headwidth=4)
+                angles="xy", scale_units="xy", scale=peak / spacing, width=0.0025, headwidth=3.5)
     axes.set_aspect("equal")
     axes.set_xlabel("x [m]")
     axes.set_ylabel("y [m]")
