@@ -99,8 +99,6 @@ If(ht > 0)
   Plane Surface(5) = {5};
   Curve Loop(4) = {1, 2, 3, 14, 4, 5, 6, 7, 8};
   Plane Surface(4) = {4};
-  Physical Surface(1) = {1, 2, 3};
-  Physical Surface(2) = {4};
   Physical Surface(3) = {5};
   Physical Curve(4) = {10, 11, 15, 3};
 Else
@@ -110,8 +108,6 @@ Else
   Plane Surface(3) = {3};
   Curve Loop(4) = {1, 2, 3, 4, 5, 6, 7, 8};  // foundation
   Plane Surface(4) = {4};
-  Physical Surface(1) = {1, 2, 3};
-  Physical Surface(2) = {4};
   Physical Curve(4) = {10, 11, 3};
 EndIf
 nc = Ceil(crest/lc);
@@ -120,6 +116,8 @@ Transfinite Curve{5, 10} = nc + 1;
 Transfinite Curve{12, 13} = nh + 1;
 Transfinite Surface{2} = {5, 6, 10, 9};
 
+Physical Surface(1) = {1, 2, 3};
+Physical Surface(2) = {4};
 Physical Curve(1) = {1};
 Physical Curve(2) = {2, 8};
 Physical Curve(3) = {7, 9};

@@ -1,11 +1,12 @@
 // suffusion-fe-bench --table NAME [--out-dir DIR] [--repeat N]: speed against error of the FE
 // application. Runs the validation scenes with overridden settings (mesh, element degree, load
 // increments, bisection tolerance, Newton ceiling, linear solver), the coarse dike's erosion
-// (contact-plane rule, erosion step, three meshes; 1 against 2 ranks) and the default scene with
-// its factors of safety (mesh, erosion step), the dike with a rock toe, and prints one markdown table per study on rank 0:
-// per row the setting, cells, dofs, FoS, its error against the reference named in the title, the
-// bracket, the study's own columns, Newton iterations, the wall time and its split. Results and commands:
-// fe_app/README.md ("Validation and benchmarks") and fe_app/bench/latest.md.
+// (contact-plane rule, erosion step, three meshes; 1 against 2 ranks), the default scene and the
+// dike with a rock toe with their factors of safety (mesh, erosion step, trial controls), and
+// prints one markdown table per study on rank 0: per row the setting, cells, dofs, FoS, its error
+// against the reference named in the title, the bracket, the study's own columns, Newton
+// iterations, the wall time and its split. Results and commands: fe_app/README.md ("Validation
+// and benchmarks") and fe_app/bench/latest.md.
 
 #include "scene.h"
 #include "simulation.h"
