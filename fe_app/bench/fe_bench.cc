@@ -489,7 +489,7 @@ Table default_scene_table()
                         scene_with(default_scene, [](Scene &scene) { scene.strength_reduction.tolerance /= 2; })});
   // What the failing trials cost and what the FoS moves by: Newton giving up on a cycling
   // residual (Solver/Stall iterations, 0: off), and fewer halvings of the rebuilt trials' steps.
-  for (const unsigned int stall : {0u, 6u})
+  for (const unsigned int stall : {0u, 6u, 10u})
     for (const unsigned int halvings : {3u, 4u})
       if (stall != shipped.solver.stall_iterations || halvings != shipped.strength_reduction.rebuilt_trial_halvings)
         table.rows.push_back({"h = 1 m, stall " + std::to_string(stall) + ", trial halvings " + std::to_string(halvings),
