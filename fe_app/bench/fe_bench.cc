@@ -465,15 +465,15 @@ Table erosion_scene_table(const std::string &key, const std::string &title, cons
 /// on its own.
 Table default_scene_table()
 {
-  const std::string default_scene = repository + "/fe_app/scenes/default.prm";
+  const std::string default_scene = repository + "/fe_app/scenes/default.prm", coarse_mesh = "dike_h2.msh";
   Table table = erosion_scene_table(
     "erosion_fos",
     "The default scene (dike, suffusion zone at the downstream toe; Q2, MUMPS): factors of safety and the erosion "
     "failure against the mesh and the erosion step (FoS column: before erosion)",
-    default_scene, "dike_h2.msh");
+    default_scene, coarse_mesh);
   table.rows.push_back({"h = 2 m, erosion steps halved (first 0.025, largest 0.05)",
-                        scene_with(default_scene, [](Scene &scene) {
-                          scene.geometry.mesh_file = repository + "/meshes/dike_h2.msh";
+                        scene_with(default_scene, [coarse_mesh](Scene &scene) {
+                          scene.geometry.mesh_file = repository + "/meshes/" + coarse_mesh;
                           scene.erosion.first_step = 0.025;
                           scene.erosion.maximum_step = 0.05;
                         })});
