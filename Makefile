@@ -44,9 +44,8 @@ test: build
 # dike fails), then its verdict table. It runs on RANKS MPI ranks (Open MPI refuses root without
 # --allow-run-as-root), each with the cores over the ranks as threads: one rank's threads take
 # the cells as they come and so balance the law's updates, which a partition between ranks
-# cannot (fe_app/README.md: 134 s against 156-157 s on two cores, the drained dike 185
-# against 253 s). RANKS=2 runs two ranks. Open MPI binds a rank to one core by default, where
-# its threads would take turns: --bind-to none.
+# cannot (fe_app/docs/validation.md, 1 against 2 ranks). RANKS=2 runs two ranks. Open MPI binds
+# a rank to one core by default, where its threads would take turns: --bind-to none.
 RANKS  ?= 1
 MPIRUN := OMP_NUM_THREADS=1 mpirun $(if $(SUDO),,--allow-run-as-root) --bind-to none -np $(RANKS)
 run: build

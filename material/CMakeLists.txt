@@ -11,20 +11,26 @@ add_library(suffusion::tools ALIAS suffusion_tools)
 target_include_directories(suffusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
 # The erosion-aware Chang–Hicher law and the laws behind the MaterialLaw interface (linear
-# elastic, Mohr–Coulomb): Eigen and nlohmann-json only, no deal.II.
+# elastic, Mohr–Coulomb), their cards and their registry: Eigen and nlohmann-json only, no deal.II.
 add_library(suffusion_material
   src/voigt.cpp
   src/plane_rule.cpp
   src/card.cpp
-  src/chang_hicher.cpp
   src/law.cpp
+  src/law_registry.cpp
   src/linear_elastic.cpp
   src/mohr_coulomb.cpp
-  src/chang_hicher_material.cpp
+  src/chang_hicher/integrator.cpp
+  src/chang_hicher/contact_elasticity.cpp
+  src/chang_hicher/critical_state.cpp
+  src/chang_hicher/step_equations.cpp
+  src/chang_hicher/implicit_step.cpp
+  src/chang_hicher/substepping.cpp
+  src/chang_hicher/chang_hicher_law.cpp
 )
 add_library(suffusion::material ALIAS suffusion_material)
 target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen suffusion::tools PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen suffusion::tools nlohmann_json::nlohmann_json)
 target_compile_definitions(suffusion_material PUBLIC SUFFUSION_VERSION="${SUFFUSION_VERSION}")
 # The per-plane loops of the integration are vectorised by the compiler only if a square root
 # need not set errno and a division that a select avoids may be evaluated anyway. Neither

@@ -153,7 +153,7 @@ ChangHicherParameters apply_fixed_keys(const ChangHicherParameters& start, const
     else
       throw InputError("--fix: key '" + name + "': '" + text + "' is not a finite number");
   }
-  return std::get<ChangHicherParameters>(material::parse_card(card, "--fix").parameters);
+  return material::parse_card(card, "--fix").parameters_as<ChangHicherParameters>();
 }
 
 }  // namespace suffusion::calibration

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 
 namespace suffusion::calibration {
 

@@ -7,7 +7,7 @@
 #include "input_error.hpp"
 #include "law_run_budget.hpp"
 #include "load_tests.hpp"
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 #include "suffusion/material/voigt.hpp"
 
 namespace suffusion::calibration {
@@ -67,7 +67,7 @@ ModelCurve FitProblem::simulate(const ChangHicherParameters& parameters, const C
   options.steps = std::max(2, static_cast<int>(std::ceil(options.axial_strain / settings_.step_strain)));
   options.max_substeps = max_substeps_per_increment;
   options.max_updates = max_updates_per_step * options.steps;
-  const material::ChangHicherLaw law(parameters);
+  const material::ChangHicherIntegrator law(parameters);
   const material::LoadTestResult run = material::run_load_test(law, "drained-triaxial", options);
   std::vector<double> strain, eta, eps_vol;
   for (const material::LoadRecord& record : run.records) {

@@ -12,6 +12,7 @@
 #include "fit_keys.hpp"
 #include "least_squares.hpp"
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 
 namespace suffusion::calibration {
 

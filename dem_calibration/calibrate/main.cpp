@@ -12,6 +12,7 @@
 #include "report_writer.hpp"
 #include "scalar_targets.hpp"
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 #include "suffusion/tools/atomic_file.hpp"
 #include "suffusion/tools/command_line_error.hpp"
 #include "suffusion/tools/interruption.hpp"
@@ -134,7 +135,7 @@ int main(int argc, char** argv) {
       if (card.model != "chang-hicher")
         throw calibration::InputError(start_path + ": key 'model': the calibration fits 'chang-hicher' cards, got '" +
                                       card.model + "'");
-      start = std::get<material::ChangHicherParameters>(card.parameters);
+      start = card.parameters_as<material::ChangHicherParameters>();
     }
     // Without --fit, the default keys less the fixed ones, and the default tie where both its
     // keys remain free.

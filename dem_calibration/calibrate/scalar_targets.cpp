@@ -113,7 +113,7 @@ TargetSet read_targets(const std::string& path) {
   return set;
 }
 
-std::optional<double> target_value(const ScalarTarget& target, const TargetSet& set, const material::ChangHicherLaw& law,
+std::optional<double> target_value(const ScalarTarget& target, const TargetSet& set, const material::ChangHicherIntegrator& law,
                                    const material::LoadTestOptions& limits) {
   switch (target.kind) {
     case TargetKind::envelope_friction_deg:

@@ -50,7 +50,7 @@ TargetSet read_targets(const std::string& path);
 
 /// The law's value of one target; empty where the law finds no equilibrium before a run's end
 /// (`limits`: the tolerance and budgets of each run).
-std::optional<double> target_value(const ScalarTarget& target, const TargetSet& set, const material::ChangHicherLaw& law,
+std::optional<double> target_value(const ScalarTarget& target, const TargetSet& set, const material::ChangHicherIntegrator& law,
                                    const material::LoadTestOptions& limits = {});
 
 }  // namespace suffusion::calibration

@@ -5,7 +5,7 @@
 
 #include "input_error.hpp"
 #include "law_run_budget.hpp"
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 
 namespace suffusion::calibration {
 
@@ -27,7 +27,7 @@ std::optional<double> TargetFitProblem::model_value(const ChangHicherParameters&
   material::LoadTestOptions limits;
   limits.max_substeps = max_substeps_per_increment;
   limits.max_updates = max_updates_per_step * 850;
-  const material::ChangHicherLaw law(parameters);
+  const material::ChangHicherIntegrator law(parameters);
   return target_value(targets_.targets[index], targets_, law, limits);
 }
 

@@ -9,6 +9,7 @@
 #include "least_squares.hpp"
 #include "scalar_targets.hpp"
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 
 namespace suffusion::calibration {
 

@@ -5,11 +5,10 @@
 // dike with a rock toe with their factors of safety (mesh, erosion step, trial controls), and
 // prints one markdown table per study on rank 0: per row the setting, cells, dofs, FoS, its error
 // against the reference named in the title, the bracket, the study's own columns, Newton
-// iterations, the wall time and its split. Results and commands: fe_app/README.md ("Validation
-// and benchmarks") and fe_app/bench/latest.md.
+// iterations, the wall time and its split. Results and commands: fe_app/docs/validation.md.
 
-#include "scene.h"
-#include "simulation.h"
+#include "suffusion/fe/scene.hpp"
+#include "suffusion/fe/simulation.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/multithread_info.h>
@@ -352,15 +351,15 @@ Table solver_table()
               "Morgenstern 1.380 for the slope, none for the 3D column (gravity only)",
               "problem, solver", factor_of_safety_error(griffiths_lane_bishop), {}};
   for (unsigned int refinement = 1; refinement <= 2; ++refinement)
-    for (const std::string solver : {"direct", "gmres-amg"})
-      table.rows.push_back({"GL 2D ref " + std::to_string(refinement) + ", " + solver,
+    for (const LinearSolver solver : {LinearSolver::direct, LinearSolver::gmres_amg})
+      table.rows.push_back({"GL 2D ref " + std::to_string(refinement) + ", " + to_string(solver),
                             griffiths_lane(refinement, [&](Scene &scene) { scene.solver.linear_solver = solver; })});
   for (const unsigned int scale : {1u, 2u})
-    for (const std::string solver : {"direct", "gmres-amg"})
+    for (const LinearSolver solver : {LinearSolver::direct, LinearSolver::gmres_amg})
     {
       const std::vector<unsigned int> cells = {4 * scale, 10 * scale, 4 * scale};
       table.rows.push_back({"3D column " + std::to_string(cells[0]) + "×" + std::to_string(cells[1]) + "×" +
-                              std::to_string(cells[2]) + ", " + solver,
+                              std::to_string(cells[2]) + ", " + to_string(solver),
                             scene_with(column_3d_scene, [&](Scene &scene) {
                               scene.geometry.box_cells = cells;
                               scene.solver.linear_solver = solver;

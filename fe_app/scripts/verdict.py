@@ -14,8 +14,8 @@ def number(value, digits):
 def motion_at_limit(summary):
     """How far the monitor moved in the strongest-reduced trial that held, against the unreduced
     gravity loading's motion: a mechanism forming near the limit shows as a motion that grows
-    (the drained dike: 1.73 at F = 2.19), a trial stopped before one forms as a motion barely
-    above 1 (the default dike: 1.04 at F = 1.31). Rebuilt trials start from zero displacement,
+    well above 1, a trial stopped before one forms as a motion barely above 1
+    (fe_app/docs/validation.md, the verdict table). Rebuilt trials start from zero displacement,
     as the gravity loading does, so the two compare."""
     gravity = summary.get("monitor_displacement_gravity")
     entries = summary.get("fos_at", [])

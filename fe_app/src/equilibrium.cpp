@@ -1,4 +1,4 @@
-#include "equilibrium.h"
+#include "suffusion/fe/equilibrium.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/multithread_info.h>
@@ -100,8 +100,9 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   , materials_(&materials)
   , pore_pressure_(pore_pressure)
 {
-  linear_solver_ = scene.solver.linear_solver == "auto" ? (dim == 2 ? "direct" : "gmres-amg")
-                                                         : scene.solver.linear_solver;
+  linear_solver_ = scene.solver.linear_solver == LinearSolver::automatic
+                     ? (dim == 2 ? LinearSolver::direct : LinearSolver::gmres_amg)
+                     : scene.solver.linear_solver;
   mapping_.initialize(dealii::MappingQ1<dim>(), triangulation_);
   dof_handler_.distribute_dofs(fe_);
   locally_owned_ = dof_handler_.locally_owned_dofs();
@@ -531,7 +532,7 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
 {
   const auto start_time = std::chrono::steady_clock::now();
   correction = 0;
-  if (linear_solver_ == "direct")
+  if (linear_solver_ == LinearSolver::direct)
   {
     // Epetra's interfaces take non-const pointers; the matrix and the right-hand side are only read.
     if (!direct_solver_)

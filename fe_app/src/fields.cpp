@@ -1,4 +1,4 @@
-#include "fields.h"
+#include "suffusion/fe/fields.hpp"
 
 #include <deal.II/base/exceptions.h>
 

@@ -1,4 +1,4 @@
-#include "geometry.h"
+#include "suffusion/fe/geometry.hpp"
 
 #include <deal.II/base/mpi.h>
 #include <deal.II/grid/grid_generator.h>
@@ -88,7 +88,7 @@ void extrude_section(const Scene &scene, dealii::Triangulation<3> &triangulation
 template <int dim>
 void create_mesh(const Scene &scene, dealii::parallel::distributed::Triangulation<dim> &triangulation)
 {
-  if (scene.geometry.source == "gmsh" && scene.geometry.extrusion_length > 0)
+  if (scene.geometry.source == MeshSource::gmsh && scene.geometry.extrusion_length > 0)
   {
     if constexpr (dim == 3)
     {
@@ -97,7 +97,7 @@ void create_mesh(const Scene &scene, dealii::parallel::distributed::Triangulatio
       triangulation.copy_triangulation(extruded);
     }
   }
-  else if (scene.geometry.source == "gmsh")
+  else if (scene.geometry.source == MeshSource::gmsh)
     read_gmsh(scene, triangulation);
   else
     create_box(scene.geometry, triangulation);

@@ -1,9 +1,9 @@
-// suffusion-fe SCENE.prm [--output DIR]: the embankment application (fe_app/README.md).
+// suffusion-fe SCENE.prm [--output DIR]: the embankment application (fe_app/README.md; how it works: fe_app/docs/design.md).
 // Thin: arguments, MPI, the scene, the run, exit codes (0 done, 2 bad usage or scene, 1 other).
 
-#include "material_bridge.h"
-#include "scene.h"
-#include "simulation.h"
+#include "suffusion/fe/material_bridge.hpp"
+#include "suffusion/fe/scene.hpp"
+#include "suffusion/fe/simulation.hpp"
 
 #include "suffusion/tools/command_line_error.hpp"
 #include "suffusion/tools/interruption.hpp"

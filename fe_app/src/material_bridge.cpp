@@ -1,4 +1,4 @@
-#include "material_bridge.h"
+#include "suffusion/fe/material_bridge.hpp"
 
 #include <algorithm>
 
@@ -34,6 +34,16 @@ MaterialSet MaterialSet::with_strength_reduced(double factor) const
 bool MaterialSet::any_hardens_to_asymptote() const
 {
   return std::any_of(laws_.begin(), laws_.end(), [](const auto &entry) { return entry.second->hardens_to_asymptote(); });
+}
+
+std::vector<std::string> MaterialSet::internal_variable_names() const
+{
+  std::vector<std::string> names;
+  for (const auto &entry : laws_)
+    for (const std::string &name : entry.second->internal_variable_names())
+      if (std::find(names.begin(), names.end(), name) == names.end())
+        names.push_back(name);
+  return names;
 }
 
 std::string MaterialSet::description() const

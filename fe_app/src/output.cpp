@@ -1,4 +1,4 @@
-#include "output.h"
+#include "suffusion/fe/output.hpp"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -7,6 +7,7 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/numerics/data_out.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -47,6 +48,11 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   dealii::Vector<double> mean_stress(n_cells), deviatoric_stress(n_cells), stress_ratio(n_cells),
     plastic_measure(n_cells), void_ratio(n_cells), eroded_fraction(n_cells), pore_pressure(n_cells),
     material_id(n_cells), rank(n_cells);
+  // The laws' own internal variables, by name: a cell whose law has no such variable holds 0.
+  const MaterialSet &materials = equilibrium.materials();
+  const std::vector<std::string> variable_names = materials.internal_variable_names();
+  std::vector<dealii::Vector<double>> variables(variable_names.size(), dealii::Vector<double>(n_cells));
+  std::vector<double> point_values;
   const double this_rank = dealii::Utilities::MPI::this_mpi_process(communicator);
   for (const auto &cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
@@ -76,6 +82,21 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
       pore_pressure[index] = water / data.size();
       material_id[index] = cell->material_id();
       rank[index] = this_rank;
+      const material::MaterialLaw &law = materials.law(cell->material_id());
+      const std::vector<std::string> names = law.internal_variable_names();
+      point_values.resize(names.size());
+      std::vector<double> sums(names.size(), 0.0);
+      for (const auto &point : data)
+      {
+        law.internal_variables(*point->converged, point_values.data());
+        for (std::size_t v = 0; v < names.size(); ++v)
+          sums[v] += point_values[v];
+      }
+      for (std::size_t v = 0; v < names.size(); ++v)
+      {
+        const auto field = std::find(variable_names.begin(), variable_names.end(), names[v]) - variable_names.begin();
+        variables[field][index] = sums[v] / data.size();
+      }
     }
 
   dealii::DataOut<dim> data_out;
@@ -104,6 +125,8 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   data_out.add_data_vector(pore_pressure, "pore_pressure", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(material_id, "material_id", dealii::DataOut<dim>::type_cell_data);
   data_out.add_data_vector(rank, "rank", dealii::DataOut<dim>::type_cell_data);
+  for (std::size_t v = 0; v < variable_names.size(); ++v)
+    data_out.add_data_vector(variables[v], variable_names[v], dealii::DataOut<dim>::type_cell_data);
   data_out.build_patches(equilibrium.finite_element().degree);
 
   const std::string stem = numbered("solution-", counter, 4);

@@ -1,6 +1,6 @@
-#include "scene.h"
+#include "suffusion/fe/scene.hpp"
 
-#include "fields.h"
+#include "suffusion/fe/fields.hpp"
 
 #include <deal.II/base/exceptions.h>
 #include <deal.II/base/patterns.h>
@@ -128,7 +128,7 @@ void GeometryParameters::declare(ParameterHandler &prm)
 void GeometryParameters::parse(ParameterHandler &prm)
 {
   prm.enter_subsection("Geometry");
-  source = prm.get("Source");
+  source = prm.get("Source") == "box" ? MeshSource::box : MeshSource::gmsh;
   mesh_file = prm.get("Mesh file");
   box_size = convert<std::vector<double>>(prm, "Box size");
   box_cells = convert<std::vector<unsigned int>>(prm, "Box cells");
@@ -368,7 +368,10 @@ void StrengthReductionParameters::parse(ParameterHandler &prm)
   first_increment = prm.get_double("First increment");
   maximum_factor = prm.get_double("Maximum factor");
   runaway_ratio = prm.get_double("Runaway ratio");
-  path = prm.get("Path");
+  const std::string path_name = prm.get("Path");
+  path = path_name == "rebuilt"     ? ReductionPath::rebuilt
+         : path_name == "continued" ? ReductionPath::continued
+                                    : ReductionPath::automatic;
   rebuilt_trial_halvings = prm.get_integer("Rebuilt trial halvings");
   reuse_trials = prm.get_bool("Reuse trials");
   prm.leave_subsection();
@@ -388,7 +391,7 @@ void SolverParameters::declare(ParameterHandler &prm)
                     "Newton gives up on a step when this many iterations in a row have not lowered "
                     "the smallest residual so far, and the step is cut back as after the iteration "
                     "ceiling (near a limit load the residual of a step that will not converge "
-                    "cycles instead of falling; see fe_app/README.md). 0: only the ceiling.");
+                    "cycles instead of falling; see fe_app/docs/design.md). 0: only the ceiling.");
   prm.declare_entry("Minimum step fraction", "1e-3", Double(1e-9, 1),
                     "A stage's step is halved on failure down to this fraction of its first step; "
                     "below it the stage has found no equilibrium.");
@@ -409,7 +412,10 @@ void SolverParameters::parse(ParameterHandler &prm)
   line_search_steps = prm.get_integer("Line search steps");
   stall_iterations = prm.get_integer("Stall iterations");
   minimum_step_fraction = prm.get_double("Minimum step fraction");
-  linear_solver = prm.get("Linear solver");
+  const std::string solver_name = prm.get("Linear solver");
+  linear_solver = solver_name == "direct"      ? LinearSolver::direct
+                  : solver_name == "gmres-amg" ? LinearSolver::gmres_amg
+                                               : LinearSolver::automatic;
   direct_solver_ranks = prm.get_integer("Direct solver ranks");
   prm.leave_subsection();
 }
@@ -438,7 +444,7 @@ void Scene::declare(ParameterHandler &prm)
   prm.declare_entry("Dimension", "2", Integer(2, 3), "2: plane strain; 3: three-dimensional.");
   prm.declare_entry("Element degree", "2", Integer(1, 3),
                     "Polynomial degree of the displacement (Q1 locks in plastic flow; see "
-                    "fe_app/README.md).");
+                    "fe_app/docs/validation.md).");
   GeometryParameters::declare(prm);
   MaterialParameters::declare(prm);
   BoundaryParameters::declare(prm);
@@ -448,6 +454,17 @@ void Scene::declare(ParameterHandler &prm)
   StrengthReductionParameters::declare(prm);
   SolverParameters::declare(prm);
   OutputParameters::declare(prm);
+}
+
+const char *to_string(LinearSolver solver)
+{
+  switch (solver)
+  {
+    case LinearSolver::direct: return "direct";
+    case LinearSolver::gmres_amg: return "gmres-amg";
+    case LinearSolver::automatic: break;
+  }
+  return "auto";
 }
 
 std::string resolve_scene_path(const std::string &value, const std::string &scene_directory,
@@ -504,9 +521,9 @@ Scene Scene::read(const std::string &path)
   const auto fail = [&](const std::string &entry, const std::string &reason) {
     throw SceneError(path + ": " + entry + ": " + reason);
   };
-  if (scene.geometry.extrusion_length > 0 && (scene.geometry.source != "gmsh" || scene.dimension != 3))
+  if (scene.geometry.extrusion_length > 0 && (scene.geometry.source != MeshSource::gmsh || scene.dimension != 3))
     fail("Geometry/Extrusion length", "extrudes a plane gmsh mesh into 3D: needs Source = gmsh and Dimension = 3");
-  if (scene.geometry.source == "gmsh")
+  if (scene.geometry.source == MeshSource::gmsh)
     scene.geometry.mesh_file =
       resolve_scene_path(scene.geometry.mesh_file, scene.directory, path, "Geometry/Mesh file");
   else

@@ -1,11 +1,15 @@
-#include "simulation.h"
+#include "suffusion/fe/simulation.hpp"
 
-#include "equilibrium.h"
-#include "fields.h"
-#include "geometry.h"
-#include "material_bridge.h"
-#include "output.h"
-#include "stages.h"
+#include "suffusion/fe/equilibrium.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/fields.hpp"
+#include "suffusion/fe/geometry.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/material_bridge.hpp"
+#include "suffusion/fe/output.hpp"
+#include "suffusion/fe/stability_table.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
+#include "suffusion/fe/summary.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/base/multithread_info.h>
@@ -21,11 +25,6 @@ namespace suffusion::fe
 {
 namespace
 {
-std::string mechanism_title(const Scene &scene, const std::string &what)
-{
-  return std::filesystem::path(scene.file).filename().string() + ": " + what;
-}
-
 std::string fixed(double value, int digits)
 {
   std::ostringstream text;
@@ -33,36 +32,33 @@ std::string fixed(double value, int digits)
   return text.str();
 }
 
-/// The rows of stability.csv, one per accepted erosion step (and the state after gravity).
-class StabilityTable
+/// Every material id of the mesh has a card.
+template <int dim>
+void check_materials_cover_mesh(const Scene &scene, const MaterialSet &materials,
+                                const dealii::parallel::distributed::Triangulation<dim> &triangulation)
 {
-public:
-  void add(const ErosionRecord &record)
-  {
-    rows_.push_back({record, std::nullopt});
-  }
-  double last_fe_max() const { return rows_.back().first.fe_max; }
-  /// The factor of safety of the state of the last row.
-  void set_factor_of_safety(double fos) { rows_.back().second = fos; }
-  std::string text() const
-  {
-    std::ostringstream out;
-    out << "step,t,fe_max,crest_settlement,crest_horizontal,newton_iterations,fos\n" << std::setprecision(10);
-    for (std::size_t i = 0; i < rows_.size(); ++i)
-    {
-      const ErosionRecord &r = rows_[i].first;
-      out << i << ',' << r.time << ',' << r.fe_max << ',' << -r.monitor[1] << ',' << r.monitor[0] << ','
-          << r.iterations << ',';
-      if (rows_[i].second)
-        out << *rows_[i].second;
-      out << '\n';
-    }
-    return out.str();
-  }
+  for (const dealii::types::material_id id : material_ids(triangulation))
+    if (!materials.has(id))
+      throw SceneError(scene.file + ": Materials/Cards: no card for material id " + std::to_string(id) +
+                       " of the mesh");
+}
 
-private:
-  std::vector<std::pair<ErosionRecord, std::optional<double>>> rows_;
-};
+/// fe stays in [0, 1) everywhere: checked at the quadrature points over the whole history.
+template <int dim>
+void check_eroded_fraction_range(const Scene &scene, Equilibrium<dim> &equilibrium,
+                                 const ErodedFractionField<dim> &eroded_fraction)
+{
+  if (!eroded_fraction.active())
+    return;
+  constexpr int samples = 50;
+  for (int k = 0; k <= samples; ++k)
+  {
+    const double time = scene.erosion.end_time * k / samples;
+    if (!equilibrium.set_eroded_fraction(eroded_fraction, time).second)
+      throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));
+  }
+  equilibrium.set_eroded_fraction(eroded_fraction, 0.0);
+}
 
 /// p4est shares the cells evenly between the ranks; this shares the work instead. A cell weighs
 /// its quadrature points' assembly plus their laws' updates (MaterialLaw::relative_update_cost):
@@ -96,218 +92,233 @@ nlohmann::json balance_partition(const Scene &scene, const MaterialSet &material
           {"weight_per_rank", dealii::Utilities::MPI::all_gather(communicator, work)}};
 }
 
+/// The stages of one run over a built equilibrium, and what they share: the stability table, the
+/// strength reductions' trial history, the mechanism to draw, the output files' counter.
 template <int dim>
-nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_Comm communicator)
+class SceneRun
+{
+public:
+  SceneRun(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &eroded_fraction,
+           const std::string &output_directory, dealii::ConditionalOStream &log, RunSummary &summary)
+    : scene_(scene), equilibrium_(equilibrium), eroded_fraction_(eroded_fraction), directory_(output_directory),
+      log_(log), summary_(summary), trial_history_(scene.strength_reduction.reuse_trials)
+  {}
+
+  /// Gravity loading from the intact soil (erosion begins after it); false when it fails.
+  bool load_by_gravity()
+  {
+    log_ << "Stage: gravity loading" << std::endl;
+    gravity_motion_ = apply_gravity(scene_, equilibrium_, log_, &run_steps_.gravity);
+    if (!gravity_motion_)
+    {
+      summary_.failed = true;
+      summary_.failure_stage = "gravity";
+      return false;
+    }
+    summary_.monitor_displacement_gravity = std::vector<double>(gravity_motion_->begin_raw(), gravity_motion_->end_raw());
+    write_solution_file();
+    stability_.add(ErosionRecord{});
+    return true;
+  }
+
+  /// The factor of safety of the state after gravity, when the scene asks for one.
+  void assess_initial_state()
+  {
+    if (!scene_.strength_reduction.enabled)
+      return;
+    const double fos = factor_of_safety(0.0, 0.0, eroded_fraction_.active() ? "before erosion" : "after gravity");
+    summary_.initial_reduction = summary_.factors_of_safety.size() - 1;
+    stability_.set_factor_of_safety(fos);
+  }
+
+  /// The erosion to the end time with the reductions at the scene's times and, where it stops
+  /// short, the verdict.
+  void erode_to_the_end()
+  {
+    if (!eroded_fraction_.active())
+      return;
+    log_ << "Stage: erosion to t = " << scene_.erosion.end_time << std::endl;
+    unsigned int accepted = 0;
+    const ErosionResult erosion = erode(
+      scene_, equilibrium_, eroded_fraction_, log_,
+      [&](const ErosionRecord &record) {
+        stability_.add(record);
+        run_steps_.erosion = std::min(run_steps_.erosion, record.step);
+        if (++accepted % scene_.erosion.output_every == 0)
+          write_solution_file();
+      },
+      [&](double time) {
+        if (scene_.strength_reduction.enabled)
+          stability_.set_factor_of_safety(factor_of_safety(time, stability_.last_fe_max(), "t = " + fixed(time, 4)));
+      });
+    summary_.erosion = ErosionSummary{erosion, dim};
+    if (accepted % scene_.erosion.output_every != 0)
+      write_solution_file();
+    if (!erosion.completed)
+      judge_the_stop(erosion);
+  }
+
+  /// The mechanism of the run (a reduction's last failed trial, or the erosion failure) as a
+  /// picture and a VTU field.
+  void write_mechanism_files()
+  {
+    if (!mechanism_)
+      return;
+    write_mechanism(equilibrium_, *mechanism_, directory_,
+                    std::filesystem::path(scene_.file).filename().string() + ": " + mechanism_caption_,
+                    scene_.output.mechanism_picture);
+    write_solution_file(mechanism_);
+  }
+
+  const StabilityTable &stability() const { return stability_; }
+
+private:
+  /// A strength reduction of the current state: logged, summarised, its mechanism kept.
+  double factor_of_safety(double time, double fe_max, const std::string &label,
+                          std::optional<double> first_increment = std::nullopt)
+  {
+    log_ << "Stage: strength reduction (" << label << "; "
+         << (rebuilds_for_strength_reduction(scene_, equilibrium_) ? "each trial rebuilt from the initial state"
+                                                                   : "F ramped from the current state")
+         << ")" << std::endl;
+    const ReductionContext<dim> context{scene_,
+                                        equilibrium_,
+                                        log_,
+                                        gravity_motion_->norm(),
+                                        eroded_fraction_.active() ? &eroded_fraction_ : nullptr,
+                                        &trial_history_,
+                                        &run_steps_};
+    const StrengthReductionResult reduction = reduce_strength(context, time, first_increment);
+    const double fos = reduction.factor_of_safety();
+    log_ << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
+         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
+    if (reduction.mechanism)
+    {
+      mechanism_ = reduction.mechanism;
+      mechanism_caption_ = "displacement increment of the last converged step, F = " + fixed(reduction.lower, 4) +
+                           " (F = " + fixed(*reduction.upper, 4) + " fails)" +
+                           (time > 0 ? ", t = " + fixed(time, 4) : std::string());
+    }
+    summary_.factors_of_safety.push_back({time, fe_max, label, reduction});
+    return fos;
+  }
+
+  /// The erosion found no equilibrium at its minimum step. That is the dike failing when the
+  /// monitor ran away, or when no margin is left: the factor of safety of the last converged state
+  /// within the consistency bound. A brittle law (the eroded Chang-Hicher points fail at their
+  /// material-point limit, with no softening branch to shed load) loses equilibrium without a
+  /// runaway precursor, so the second test is the one that decides there.
+  void judge_the_stop(const ErosionResult &erosion)
+  {
+    const auto erosion_mechanism = equilibrium_.last_accepted_increment();
+    std::optional<double> fos;
+    if (scene_.strength_reduction.enabled)
+    {
+      // The question is whether FoS <= Failure factor of safety, and a stop that is a failure has
+      // its FoS between 1 (the run itself) and that: the first trial halves this interval.
+      fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure",
+                             std::max(0.5 * (scene_.erosion.failure_factor_of_safety - 1),
+                                      2 * scene_.strength_reduction.tolerance));
+      summary_.fos_before_failure = *fos;
+      stability_.set_factor_of_safety(*fos);
+    }
+    const bool no_margin = fos && *fos <= scene_.erosion.failure_factor_of_safety;
+    summary_.failed = erosion.runaway || no_margin;
+    if (!summary_.failed)
+    {
+      log_ << "Erosion stopped: " << erosion.reason
+           << (fos ? ", factor of safety " + fixed(*fos, 4) + " there: not a failure of the dike" : std::string())
+           << std::endl;
+      return;
+    }
+    summary_.fe_at_failure = erosion.fe_max;
+    summary_.t_at_failure = erosion.time;
+    summary_.failure_evidence =
+      erosion.runaway ? "runaway monitor" : "no margin left: factor of safety " + fixed(*fos, 3);
+    log_ << "Failure by erosion at t = " << fixed(erosion.time, 5) << ", fe max " << fixed(erosion.fe_max, 5) << " ("
+         << (erosion.runaway ? "the monitor ran away" : "no equilibrium, factor of safety " + fixed(*fos, 4)) << ")"
+         << std::endl;
+    // The motion of the last converged step before the failure: the mechanism forming.
+    mechanism_ = erosion_mechanism;
+    mechanism_caption_ = "displacement increment of the last converged erosion step, t = " + fixed(erosion.time, 4) +
+                         ", fe max " + fixed(erosion.fe_max, 4);
+  }
+
+  void write_solution_file(const std::optional<dealii::TrilinosWrappers::MPI::Vector> &mechanism = std::nullopt)
+  {
+    if (scene_.output.write_vtu)
+      write_solution(equilibrium_, directory_, counter_++, mechanism);
+  }
+
+  const Scene &scene_;
+  Equilibrium<dim> &equilibrium_;
+  const ErodedFractionField<dim> &eroded_fraction_;
+  const std::string directory_;
+  dealii::ConditionalOStream &log_;
+  RunSummary &summary_;
+  std::optional<dealii::Tensor<1, dim>> gravity_motion_;
+  /// The smallest steps taken so far: a rebuilt trial may take steps as small.
+  SmallestSteps run_steps_;
+  TrialHistory<dim> trial_history_;
+  StabilityTable stability_;
+  std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism_;
+  std::string mechanism_caption_;
+  unsigned int counter_ = 0;
+};
+
+template <int dim>
+RunSummary run(const Scene &scene, const std::string &output_directory, MPI_Comm communicator)
 {
   const auto start_time = std::chrono::steady_clock::now();
   const bool root = dealii::Utilities::MPI::this_mpi_process(communicator) == 0;
   dealii::ConditionalOStream log(std::cout, root);
 
-  // Everything a bad scene can be blamed for is checked before the first output is written.
+  // The scene: everything a bad one can be blamed for is checked before the first output.
   const MaterialSet materials(scene);
   const PorePressureField<dim> pore_pressure(scene);
   const ErodedFractionField<dim> eroded_fraction(scene);
   dealii::parallel::distributed::Triangulation<dim> triangulation(communicator);
   create_mesh(scene, triangulation);
-  for (const dealii::types::material_id id : material_ids(triangulation))
-    if (!materials.has(id))
-      throw SceneError(scene.file + ": Materials/Cards: no card for material id " + std::to_string(id) +
-                       " of the mesh");
-  const nlohmann::json partition = balance_partition(scene, materials, triangulation);
+  check_materials_cover_mesh(scene, materials, triangulation);
+  RunSummary summary;
+  summary.partition = balance_partition(scene, materials, triangulation);
   Equilibrium<dim> equilibrium(scene, triangulation, materials, pore_pressure);
-  if (eroded_fraction.active())
-  {
-    // fe must stay in [0, 1) everywhere: checked at the quadrature points over the whole history.
-    constexpr int samples = 50;
-    for (int k = 0; k <= samples; ++k)
-    {
-      const double time = scene.erosion.end_time * k / samples;
-      if (!equilibrium.set_eroded_fraction(eroded_fraction, time).second)
-        throw SceneError(scene.file + ": Erosion/Eroded fraction: fe leaves [0, 1) at t = " + std::to_string(time));
-    }
-    equilibrium.set_eroded_fraction(eroded_fraction, 0.0);
-  }
+  check_eroded_fraction_range(scene, equilibrium, eroded_fraction);
   if (root)
     std::filesystem::create_directories(output_directory);
 
-  log << "Scene " << scene.file << ": " << dim << "D, " << triangulation.n_global_active_cells() << " cells, "
-      << equilibrium.n_dofs() << " dofs (Q" << scene.element_degree << "), "
-      << dealii::Utilities::MPI::n_mpi_processes(communicator) << " rank(s) × " << dealii::MultithreadInfo::n_threads()
+  summary.scene = scene.file;
+  summary.dimension = dim;
+  summary.cells = triangulation.n_global_active_cells();
+  summary.dofs = equilibrium.n_dofs();
+  summary.element_degree = scene.element_degree;
+  summary.ranks = dealii::Utilities::MPI::n_mpi_processes(communicator);
+  summary.threads_per_rank = dealii::MultithreadInfo::n_threads();
+  log << "Scene " << scene.file << ": " << dim << "D, " << summary.cells << " cells, " << summary.dofs << " dofs (Q"
+      << scene.element_degree << "), " << summary.ranks << " rank(s) × " << summary.threads_per_rank
       << " thread(s); materials " << materials.description() << std::endl;
 
-  nlohmann::json summary;
-  summary["scene"] = scene.file;
-  summary["dimension"] = dim;
-  summary["cells"] = triangulation.n_global_active_cells();
-  summary["dofs"] = equilibrium.n_dofs();
-  summary["element_degree"] = scene.element_degree;
-  summary["ranks"] = dealii::Utilities::MPI::n_mpi_processes(communicator);
-  summary["threads_per_rank"] = dealii::MultithreadInfo::n_threads();
-  summary["partition"] = partition;
-  summary["fos_initial"] = nullptr;
-  summary["fos_at"] = nlohmann::json::array();
-  summary["failed"] = false;
-  summary["fe_at_failure"] = nullptr;
-  summary["t_at_failure"] = nullptr;
-
-  // Gravity loading starts from the intact soil: erosion begins after it.
-  log << "Stage: gravity loading" << std::endl;
-  // A rebuilt trial may take steps as small as the run took to the state it assesses.
-  SmallestSteps run_steps;
-  const auto gravity_motion = apply_gravity(scene, equilibrium, log, &run_steps.gravity);
-  unsigned int counter = 0;
-  std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
-  std::string mechanism_caption;
-  StabilityTable stability;
-  TrialHistory<dim> trial_history(scene.strength_reduction.reuse_trials);
-
-  // A strength reduction of the current state: logged, summarised, its mechanism kept.
-  const auto factor_of_safety = [&](double time, double fe_max, const std::string &label,
-                                    std::optional<double> first_increment = std::nullopt) {
-    log << "Stage: strength reduction (" << label << "; "
-        << (rebuilds_for_strength_reduction(scene, equilibrium) ? "each trial rebuilt from the initial state"
-                                                                : "F ramped from the current state")
-        << ")" << std::endl;
-    const StrengthReductionResult reduction = reduce_strength(
-      scene, equilibrium, gravity_motion->norm(), log, eroded_fraction.active() ? &eroded_fraction : nullptr, time,
-      first_increment, &trial_history, run_steps);
-    const double fos = reduction.factor_of_safety();
-    log << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
-        << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
-    nlohmann::json trials = nlohmann::json::array();
-    for (const StrengthReductionTrial &trial : reduction.trials)
-      trials.push_back({{"factor", trial.factor}, {"held", trial.held}, {"reached", trial.reached},
-                        {"iterations", trial.iterations}, {"monitor_motion", trial.monitor_motion},
-                        {"reason", trial.reason}, {"failed_before", trial.failed_before},
-                        {"continued_from", trial.continued_from ? nlohmann::json(*trial.continued_from)
-                                                                : nlohmann::json()},
-                        {"time_reached", trial.time_reached ? nlohmann::json(*trial.time_reached) : nlohmann::json()},
-                        {"outlasted_by", trial.outlasted_by ? nlohmann::json(*trial.outlasted_by) : nlohmann::json()}});
-    summary["fos_at"].push_back(
-      {{"t", time}, {"fe_max", fe_max}, {"fos", fos}, {"label", label},
-       {"bracket", {reduction.lower, reduction.upper ? nlohmann::json(*reduction.upper) : nlohmann::json()}},
-       {"trials", trials}});
-    if (reduction.mechanism)
-    {
-      mechanism = reduction.mechanism;
-      mechanism_caption = "displacement increment of the last converged step, F = " + fixed(reduction.lower, 4) +
-                          " (F = " + fixed(*reduction.upper, 4) + " fails)" +
-                          (time > 0 ? ", t = " + fixed(time, 4) : std::string());
-    }
-    return fos;
-  };
-
-  if (!gravity_motion)
+  // The stages: gravity, the factor of safety before erosion, the erosion with its reductions and
+  // its verdict, the mechanism.
+  SceneRun<dim> stages(scene, equilibrium, eroded_fraction, output_directory, log, summary);
+  if (stages.load_by_gravity())
   {
-    summary["failed"] = true;
-    summary["failure_stage"] = "gravity";
-  }
-  else
-  {
-    summary["monitor_displacement_gravity"] = std::vector<double>(gravity_motion->begin_raw(), gravity_motion->end_raw());
-    if (scene.output.write_vtu)
-      write_solution(equilibrium, output_directory, counter++, std::nullopt);
-    stability.add(ErosionRecord{});
-    if (scene.strength_reduction.enabled)
-    {
-      const double fos = factor_of_safety(0.0, 0.0, eroded_fraction.active() ? "before erosion" : "after gravity");
-      summary["fos_initial"] = fos;
-      summary["fos_bracket"] = summary["fos_at"].back()["bracket"];
-      stability.set_factor_of_safety(fos);
-    }
-
-    if (eroded_fraction.active())
-    {
-      log << "Stage: erosion to t = " << scene.erosion.end_time << std::endl;
-      unsigned int accepted = 0;
-      const ErosionResult erosion = erode(
-        scene, equilibrium, eroded_fraction, log,
-        [&](const ErosionRecord &record) {
-          stability.add(record);
-          run_steps.erosion = std::min(run_steps.erosion, record.step);
-          if (scene.output.write_vtu && ++accepted % scene.erosion.output_every == 0)
-            write_solution(equilibrium, output_directory, counter++, std::nullopt);
-        },
-        [&](double time) {
-          if (scene.strength_reduction.enabled)
-            stability.set_factor_of_safety(factor_of_safety(time, stability.last_fe_max(), "t = " + fixed(time, 4)));
-        });
-      summary["erosion"] = {{"completed", erosion.completed}, {"reason", erosion.reason},
-                            {"t_reached", erosion.time}, {"fe_max_reached", erosion.fe_max},
-                            {"steps", erosion.records.size()}};
-      if (!erosion.records.empty())
-        summary["erosion"]["monitor_displacement"] =
-          std::vector<double>(erosion.records.back().monitor.begin(), erosion.records.back().monitor.begin() + dim);
-      if (scene.output.write_vtu && accepted % scene.erosion.output_every != 0)
-        write_solution(equilibrium, output_directory, counter++, std::nullopt);
-      if (!erosion.completed)
-      {
-        // The erosion found no equilibrium at its minimum step. That is the dike failing when the
-        // monitor ran away, or when no margin is left: the factor of safety of the last converged
-        // state within the consistency bound. A brittle law (the eroded Chang-Hicher points fail
-        // at their material-point limit, with no softening branch to shed load) loses equilibrium
-        // without a runaway precursor, so the second test is the one that decides there.
-        const auto erosion_mechanism = equilibrium.last_accepted_increment();
-        std::optional<double> fos;
-        if (scene.strength_reduction.enabled)
-        {
-          // The question here is whether FoS <= Failure factor of safety, and a stop that is a
-          // failure has its FoS between 1 (the run itself) and that: the first trial halves this
-          // interval. Where it fails the answer is yes and the bracket is half as wide at once
-          // (a first trial at the interval's top had answered only the question); where it holds,
-          // the next one lies above the interval.
-          fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure",
-                                 std::max(0.5 * (scene.erosion.failure_factor_of_safety - 1),
-                                          2 * scene.strength_reduction.tolerance));
-          summary["fos_before_failure"] = *fos;
-          stability.set_factor_of_safety(*fos);
-        }
-        const bool no_margin = fos && *fos <= scene.erosion.failure_factor_of_safety;
-        const bool failed = erosion.runaway || no_margin;
-        summary["failed"] = failed;
-        summary["erosion"]["monitor_rate_ratio"] = erosion.rate_ratio;
-        summary["erosion"]["runaway"] = erosion.runaway;
-        if (failed)
-        {
-          summary["fe_at_failure"] = erosion.fe_max;
-          summary["t_at_failure"] = erosion.time;
-          summary["failure_evidence"] = erosion.runaway ? "runaway monitor" : "no margin left: factor of safety " + fixed(*fos, 3);
-          log << "Failure by erosion at t = " << fixed(erosion.time, 5) << ", fe max " << fixed(erosion.fe_max, 5)
-              << " (" << (erosion.runaway ? "the monitor ran away" : "no equilibrium, factor of safety " + fixed(*fos, 4))
-              << ")" << std::endl;
-          // The motion of the last converged step before the failure: the mechanism forming.
-          mechanism = erosion_mechanism;
-          mechanism_caption = "displacement increment of the last converged erosion step, t = " +
-                              fixed(erosion.time, 4) + ", fe max " + fixed(erosion.fe_max, 4);
-        }
-        else
-          log << "Erosion stopped: " << erosion.reason
-              << (fos ? ", factor of safety " + fixed(*fos, 4) + " there: not a failure of the dike" : std::string())
-              << std::endl;
-      }
-    }
-    if (mechanism)
-    {
-      write_mechanism(equilibrium, *mechanism, output_directory, mechanism_title(scene, mechanism_caption),
-                      scene.output.mechanism_picture);
-      if (scene.output.write_vtu)
-        write_solution(equilibrium, output_directory, counter++, mechanism);
-    }
+    stages.assess_initial_state();
+    stages.erode_to_the_end();
+    stages.write_mechanism_files();
   }
 
+  // The outputs: stability.csv, summary.json, and last the picture whose title is the verdict.
   if (root && eroded_fraction.active())
-    write_file_atomically(output_directory + "/stability.csv", stability.text());
-  Timings timings = equilibrium.timings();
-  summary["newton_iterations_total"] = equilibrium.newton_iterations_total();
-  summary["linear_solver"] = equilibrium.linear_solver();
-  summary["linear_iterations_total"] = equilibrium.linear_iterations_total();
-  summary["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-  summary["timings"] = {{"material_updates", timings.material_updates}, {"assembly", timings.assembly},
-                        {"linear_solve", timings.linear_solve}, {"output", timings.output}};
+    write_file_atomically(output_directory + "/stability.csv", stages.stability().text());
+  summary.newton_iterations_total = equilibrium.newton_iterations_total();
+  summary.linear_solver = to_string(equilibrium.linear_solver());
+  summary.linear_iterations_total = equilibrium.linear_iterations_total();
+  summary.timings = equilibrium.timings();
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   if (root)
   {
-    write_file_atomically(output_directory + "/summary.json", summary.dump(2) + "\n");
-    // Drawn last: its title is the verdict of summary.json.
+    write_file_atomically(output_directory + "/summary.json", summary.to_json().dump(2) + "\n");
     if (eroded_fraction.active() && scene.output.mechanism_picture)
       draw_stability(output_directory);
   }
@@ -318,7 +329,7 @@ nlohmann::json run(const Scene &scene, const std::string &output_directory, MPI_
 nlohmann::json run_scene(const Scene &scene, const std::string &output_directory, MPI_Comm communicator)
 {
   if (scene.dimension == 2)
-    return run<2>(scene, output_directory, communicator);
-  return run<3>(scene, output_directory, communicator);
+    return run<2>(scene, output_directory, communicator).to_json();
+  return run<3>(scene, output_directory, communicator).to_json();
 }
 }  // namespace suffusion::fe

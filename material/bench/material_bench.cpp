@@ -7,6 +7,7 @@
 //    against a reference run with 20× the steps at tolerance 1e-10.
 // Timings are medians of several repeats: the machine is shared.
 
+#include "forward_euler.hpp"
 #include "load_tests.hpp"
 
 #include <algorithm>
@@ -39,7 +40,7 @@ double median_seconds(int repeats, Work work)
 }
 
 /// A state loaded to η = 0.7 at 100 kPa, as in the erosion test.
-ChangHicherState loaded_state(const ChangHicherLaw &law)
+ChangHicherPointState loaded_state(const ChangHicherIntegrator &law)
 {
   MaterialPoint point(law, law.initial_state((Vector6() << 1e5, 1e5, 1e5, 0, 0, 0).finished(), law.parameters().e0));
   const double axial = 1e5 * (3 + 2 * 0.7) / (3 - 0.7);
@@ -59,9 +60,9 @@ double relative_error(const Vector6 &a, const Vector6 &reference)
 }
 
 /// The reference end state of an increment: 20,000 tiny sub-steps at tolerance 1e-12.
-ChangHicherState reference_end(const ChangHicherLaw &law, const ChangHicherState &start, const Vector6 &increment)
+ChangHicherPointState reference_end(const ChangHicherIntegrator &law, const ChangHicherPointState &start, const Vector6 &increment)
 {
-  ChangHicherState reference = start, next;
+  ChangHicherPointState reference = start, next;
   IntegrationOptions fine;
   fine.tolerance = 1e-12;
   for (int k = 0; k < 20000; ++k)
@@ -74,12 +75,12 @@ ChangHicherState reference_end(const ChangHicherLaw &law, const ChangHicherState
 
 /// One row of a speed/error table: sub-steps, Newton iterations, μs per update (median of 7
 /// repeats of 2,000 calls, tangent requested) and the stress error against `reference`.
-void print_update_row(const char *label, const ChangHicherLaw &law, const ChangHicherState &start,
+void print_update_row(const char *label, const ChangHicherIntegrator &law, const ChangHicherPointState &start,
                       const Vector6 &increment, double tolerance, const Vector6 &reference, const Vector6 *reference_37)
 {
   IntegrationOptions options;
   options.tolerance = tolerance;
-  ChangHicherState end;
+  ChangHicherPointState end;
   Matrix6 tangent;
   const IntegrationReport report = law.integrate_substepped(start, increment, 0.0, end, &tangent, options);
   if (report.status != IntegrationStatus::ok)
@@ -112,9 +113,9 @@ int main()
   {
     ChangHicherParameters parameters;
     parameters.planes = rule;
-    const ChangHicherLaw law(parameters);
-    const ChangHicherState start = loaded_state(law);
-    const ChangHicherState reference = reference_end(law, start, increment);
+    const ChangHicherIntegrator law(parameters);
+    const ChangHicherPointState start = loaded_state(law);
+    const ChangHicherPointState reference = reference_end(law, start, increment);
     if (rule == "bazant-oh-37")
       reference_37 = reference.stress;
     for (const double tolerance : {1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8})
@@ -122,15 +123,15 @@ int main()
   }
 
   // The rest on the default rule, 2x37.
-  const ChangHicherLaw law{ChangHicherParameters{}};
-  const ChangHicherState start = loaded_state(law);
-  const ChangHicherState reference = reference_end(law, start, increment);
+  const ChangHicherIntegrator law{ChangHicherParameters{}};
+  const ChangHicherPointState start = loaded_state(law);
+  const ChangHicherPointState reference = reference_end(law, start, increment);
   std::printf("\n### Plain forward Euler (fixed sub-steps, continuum tangent), 2x37\n\n");
   std::printf("| sub-steps | us/update | stress error |\n|---|---|---|\n");
   for (const int substeps : {1, 10, 100, 1000, 10000})
   {
-    ChangHicherState end;
-    if (law.integrate_forward_euler(start, increment, 0.0, substeps, end).status != IntegrationStatus::ok)
+    ChangHicherPointState end;
+    if (integrate_forward_euler(law, start, increment, 0.0, substeps, end).status != IntegrationStatus::ok)
     {
       std::printf("| %d | - | left the admissible set |\n", substeps);
       continue;
@@ -138,7 +139,7 @@ int main()
     const int calls = std::max(5, 20000 / substeps);
     const double seconds = median_seconds(5, [&] {
       for (int i = 0; i < calls; ++i)
-        law.integrate_forward_euler(start, increment, 0.0, substeps, end);
+        integrate_forward_euler(law, start, increment, 0.0, substeps, end);
     });
     std::printf("| %d | %.2f | %.2e |\n", substeps, 1e6 * seconds / calls, relative_error(end.stress, reference.stress));
   }
@@ -171,8 +172,8 @@ int main()
     hertz.kp_over_kn = 250e6 / hertz.kn_over_d;
     for (const ChangHicherParameters &parameters : {ChangHicherParameters{}, hertz})
     {
-      const ChangHicherLaw contact_law(parameters);
-      const ChangHicherState contact_start = loaded_state(contact_law);
+      const ChangHicherIntegrator contact_law(parameters);
+      const ChangHicherPointState contact_start = loaded_state(contact_law);
       const Vector6 contact_reference = reference_end(contact_law, contact_start, increment).stress;
       for (const double tolerance : {1e-4, 1e-6})
         print_update_row(parameters.contact_elasticity.c_str(), contact_law, contact_start, increment, tolerance,

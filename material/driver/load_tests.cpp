@@ -19,7 +19,7 @@ constexpr bool strain = false, stress = true;
 class Runner
 {
 public:
-  Runner(const ChangHicherLaw &law, const LoadTestOptions &options)
+  Runner(const ChangHicherIntegrator &law, const LoadTestOptions &options)
     : point_(law, law.initial_state(options.p0 * (Vector6() << 1, 1, 1, 0, 0, 0).finished(),
                                     law.parameters().e0)),
       law_(law), max_updates_(options.max_updates)
@@ -67,7 +67,7 @@ private:
   }
 
   MaterialPoint point_;
-  const ChangHicherLaw &law_;
+  const ChangHicherIntegrator &law_;
   long max_updates_;
 };
 
@@ -219,7 +219,7 @@ double friction_angle_deg(double eta)
   return std::asin(std::clamp(3 * eta / (6 + eta), -1.0, 1.0)) * 180.0 / M_PI;
 }
 
-LoadTestResult run_load_test(const ChangHicherLaw &law, const std::string &test,
+LoadTestResult run_load_test(const ChangHicherIntegrator &law, const std::string &test,
                              const LoadTestOptions &o)
 {
   const auto clock_start = std::chrono::steady_clock::now();

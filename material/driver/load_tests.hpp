@@ -51,7 +51,7 @@ std::vector<std::string> load_test_names();
 
 /// Runs a named test (or, for any other name, the path file named by it). Throws
 /// std::invalid_argument for an unreadable or malformed path file, naming the file, line and column.
-LoadTestResult run_load_test(const ChangHicherLaw &law, const std::string &test,
+LoadTestResult run_load_test(const ChangHicherIntegrator &law, const std::string &test,
                              const LoadTestOptions &options);
 
 /// Stress ratio q/p and the Mohr–Coulomb friction angle of a triaxial-compression stress ratio.

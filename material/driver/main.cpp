@@ -3,6 +3,8 @@
 #include "load_tests.hpp"
 
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
+#include "suffusion/material/law_registry.hpp"
 #include "suffusion/tools/atomic_file.hpp"
 #include "suffusion/tools/command_line_error.hpp"
 #include "suffusion/tools/interruption.hpp"
@@ -35,6 +37,15 @@ int main(int argc, char **argv)
   suffusion::tools::exit_cleanly_on_interruption();
   CLI::App app{"suffusion-point: drives the erosion-aware Chang-Hicher law at one material point"};
   app.set_version_flag("--version", std::string("suffusion-point ") + SUFFUSION_VERSION);
+  // Every law's card keys, from the registry (material/README.md's card tables are this output).
+  app.add_option_function<std::string>(
+       "--print-card-keys",
+       [](const std::string &format) {
+         std::cout << (format == "json" ? card_keys_json().dump(2) + "\n" : card_keys_markdown());
+         throw CLI::Success();
+       },
+       "print every law's card keys (markdown or json) and exit")
+    ->check(CLI::IsMember({"markdown", "json"}));
   std::string card_path, test, out_path, summary_path;
   LoadTestOptions o;
   app.add_option("--card", card_path, "material card (JSON)")->required();
@@ -75,7 +86,7 @@ int main(int argc, char **argv)
                 << card.model << "'\n";
       return 2;
     }
-    const ChangHicherLaw law(std::get<ChangHicherParameters>(card.parameters));
+    const ChangHicherIntegrator law(card.parameters_as<ChangHicherParameters>());
     const LoadTestResult result = run_load_test(law, test, o);
 
     AtomicFile csv(out_path);

@@ -6,12 +6,12 @@
 
 namespace suffusion::material
 {
-MaterialPoint::MaterialPoint(const ChangHicherLaw &law, const ChangHicherState &state)
+MaterialPoint::MaterialPoint(const ChangHicherIntegrator &law, const ChangHicherPointState &state)
   : law_(law), state_(state), tangent_(law.elastic_tangent(state.stress, state.void_ratio))
 {
 }
 
-bool MaterialPoint::attempt(const ControlledStep &step, ChangHicherState &end,
+bool MaterialPoint::attempt(const ControlledStep &step, ChangHicherPointState &end,
                             Vector6 &strain_increment)
 {
   IntegrationOptions options;
@@ -86,7 +86,7 @@ bool MaterialPoint::apply(const ControlledStep &step, double min_fraction)
     part.strain_increment = step.strain_increment * fraction;
     part.stress_end = stress_start + reach * (step.stress_end - stress_start);
     part.eroded_fraction_end = fe_start + reach * (step.eroded_fraction_end - fe_start);
-    ChangHicherState end;
+    ChangHicherPointState end;
     Vector6 increment;
     if (attempt(part, end, increment))
     {

@@ -3,7 +3,7 @@
 // components is either strain-controlled (its increment is given) or stress-controlled (its end
 // value is given, and the strain that reaches it is solved for with the consistent tangent).
 
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 
 #include <array>
 
@@ -21,7 +21,7 @@ struct ControlledStep
 class MaterialPoint
 {
 public:
-  MaterialPoint(const ChangHicherLaw &law, const ChangHicherState &state);
+  MaterialPoint(const ChangHicherIntegrator &law, const ChangHicherPointState &state);
 
   /// Applies one step, halving it (and the remainder) where the law or the mixed-control
   /// iteration does not converge. Returns false when even a step of `min_fraction` of the
@@ -29,7 +29,7 @@ public:
   /// equilibrium reached.
   bool apply(const ControlledStep &step, double min_fraction = 1.0 / 4096);
 
-  const ChangHicherState &state() const { return state_; }
+  const ChangHicherPointState &state() const { return state_; }
   const Vector6 &strain() const { return strain_; }  ///< total strain since the start
   const Matrix6 &tangent() const { return tangent_; }
   long updates() const { return updates_; }          ///< calls of the one-step integrator
@@ -38,10 +38,10 @@ public:
 
 private:
   /// One attempt at a (partial) step from the current state; false if it did not converge.
-  bool attempt(const ControlledStep &step, ChangHicherState &end, Vector6 &strain_increment);
+  bool attempt(const ControlledStep &step, ChangHicherPointState &end, Vector6 &strain_increment);
 
-  const ChangHicherLaw &law_;
-  ChangHicherState state_;
+  const ChangHicherIntegrator &law_;
+  ChangHicherPointState state_;
   Vector6 strain_ = Vector6::Zero();
   Matrix6 tangent_;
   long updates_ = 0;

@@ -18,7 +18,7 @@ LoadTestOptions default_test(const LoadTestOptions &limits)
   return options;
 }
 
-std::optional<LoadTestResult> drained_triaxial_to_the_end(const ChangHicherLaw &law, double p0,
+std::optional<LoadTestResult> drained_triaxial_to_the_end(const ChangHicherIntegrator &law, double p0,
                                                           const LoadTestOptions &limits)
 {
   LoadTestOptions options = default_test(limits);
@@ -58,7 +58,7 @@ double envelope_friction_deg(const std::vector<LoadRecord> &peaks)
   return std::asin(std::clamp(covariance / variance, -1.0, 1.0)) * 180.0 / M_PI;
 }
 
-std::optional<double> intact_envelope_friction_deg(const ChangHicherLaw &law, const std::vector<double> &pressures,
+std::optional<double> intact_envelope_friction_deg(const ChangHicherIntegrator &law, const std::vector<double> &pressures,
                                                    const LoadTestOptions &limits)
 {
   std::vector<LoadRecord> peaks;
@@ -72,7 +72,7 @@ std::optional<double> intact_envelope_friction_deg(const ChangHicherLaw &law, co
   return envelope_friction_deg(peaks);
 }
 
-std::optional<double> degraded_friction_deg(const ChangHicherLaw &law, double p0, double fe_max,
+std::optional<double> degraded_friction_deg(const ChangHicherIntegrator &law, double p0, double fe_max,
                                             const std::vector<double> &stress_ratios,
                                             const LoadTestOptions &limits)
 {
@@ -95,7 +95,7 @@ std::optional<double> degraded_friction_deg(const ChangHicherLaw &law, double p0
   return friction_angle_deg(peak_eta);
 }
 
-std::optional<double> peak_contraction(const ChangHicherLaw &law, double p0, const LoadTestOptions &limits)
+std::optional<double> peak_contraction(const ChangHicherIntegrator &law, double p0, const LoadTestOptions &limits)
 {
   const std::optional<LoadTestResult> run = drained_triaxial_to_the_end(law, p0, limits);
   if (!run)
@@ -106,7 +106,7 @@ std::optional<double> peak_contraction(const ChangHicherLaw &law, double p0, con
   return most;
 }
 
-std::optional<double> final_stress_ratio(const ChangHicherLaw &law, double p0, const LoadTestOptions &limits)
+std::optional<double> final_stress_ratio(const ChangHicherIntegrator &law, double p0, const LoadTestOptions &limits)
 {
   const std::optional<LoadTestResult> run = drained_triaxial_to_the_end(law, p0, limits);
   if (!run)

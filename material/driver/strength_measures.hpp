@@ -23,18 +23,18 @@ double envelope_friction_deg(const std::vector<LoadRecord> &peaks);
 /// tolerance and the budgets (max_substeps, max_updates), the rest is set here. Each figure is
 /// empty where the law finds no equilibrium before the run's end: it does not exist then.
 /// The envelope of the peaks of drained triaxials to 25 % at the given confining stresses.
-std::optional<double> intact_envelope_friction_deg(const ChangHicherLaw &law, const std::vector<double> &pressures,
+std::optional<double> intact_envelope_friction_deg(const ChangHicherIntegrator &law, const std::vector<double> &pressures,
                                                    const LoadTestOptions &limits = {});
 /// Samples eroded to `fe_max` at p0 from each stress ratio, then sheared drained to 25 %: the
 /// friction angle of the largest peak q/p of those triaxials after erosion (showcase.py's
 /// "degraded" angle over the seed's seven ratios; every stable η gives the same to three digits
 /// on the seed card, but one of them can find no equilibrium in its first triaxial step: on the
 /// seed card with k_p/k_n = 0.999 the one from η = 0 does). Empty when no sample reaches it.
-std::optional<double> degraded_friction_deg(const ChangHicherLaw &law, double p0, double fe_max,
+std::optional<double> degraded_friction_deg(const ChangHicherIntegrator &law, double p0, double fe_max,
                                             const std::vector<double> &stress_ratios,
                                             const LoadTestOptions &limits = {});
 /// The largest volumetric strain (compression positive) of a drained triaxial to 25 % at p0.
-std::optional<double> peak_contraction(const ChangHicherLaw &law, double p0, const LoadTestOptions &limits = {});
+std::optional<double> peak_contraction(const ChangHicherIntegrator &law, double p0, const LoadTestOptions &limits = {});
 /// q/p at the end of a drained triaxial to 25 % at p0 (the law's critical state, reached or not).
-std::optional<double> final_stress_ratio(const ChangHicherLaw &law, double p0, const LoadTestOptions &limits = {});
+std::optional<double> final_stress_ratio(const ChangHicherIntegrator &law, double p0, const LoadTestOptions &limits = {});
 }  // namespace suffusion::material

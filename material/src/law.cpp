@@ -2,14 +2,9 @@
 
 #include "suffusion/material/law_base.hpp"
 
-#include "suffusion/material/chang_hicher_material.hpp"
-#include "suffusion/material/linear_elastic.hpp"
-#include "suffusion/material/mohr_coulomb.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <type_traits>
 
 namespace suffusion::material
 {
@@ -27,29 +22,6 @@ int severity(IntegrationStatus status)
   return 2;
 }
 }  // namespace
-
-std::unique_ptr<MaterialLaw> make_law(const MaterialCard &card)
-{
-  try
-  {
-    return std::visit(
-        [](const auto &parameters) -> std::unique_ptr<MaterialLaw> {
-          using Parameters = std::decay_t<decltype(parameters)>;
-          if constexpr (std::is_same_v<Parameters, ChangHicherParameters>)
-            return std::make_unique<ChangHicherMaterial>(parameters);
-          else if constexpr (std::is_same_v<Parameters, MohrCoulombParameters>)
-            return std::make_unique<MohrCoulombLaw>(parameters);
-          else
-            return std::make_unique<LinearElasticLaw>(parameters);
-        },
-        card.parameters);
-  }
-  catch (const std::invalid_argument &error)
-  {
-    // A card that parsed but that a law's constructor refuses (parse_card checks ranges only).
-    throw CardError(card.source + ": " + error.what());
-  }
-}
 
 double reduced_angle_deg(double angle_deg, double factor)
 {

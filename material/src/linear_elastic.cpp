@@ -1,5 +1,7 @@
 #include "suffusion/material/linear_elastic.hpp"
 
+#include "suffusion/material/law_registry.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -59,5 +61,19 @@ BatchReport LinearElasticLaw::integrate(const PointBatch &batch) const
 std::unique_ptr<MaterialLaw> LinearElasticLaw::with_strength_reduced(double) const
 {
   return std::make_unique<LinearElasticLaw>(*this);
+}
+const CardSchema<LinearElasticParameters> &LinearElasticLaw::card_schema()
+{
+  using P = LinearElasticParameters;
+  static const CardSchema<P> schema =
+    CardSchema<P>()
+      .number("young", &P::young, tools::closed(1e3, 1e12, "Pa"), true, "Young's modulus E")
+      .number("poisson", &P::poisson, tools::open(-1, 0.5), true, "Poisson's ratio ν");
+  return schema;
+}
+
+LawRegistration linear_elastic_registration()
+{
+  return make_registration<LinearElasticLaw>("linear-elastic", "isotropic linear elasticity");
 }
 }  // namespace suffusion::material

@@ -1,5 +1,6 @@
 #include "suffusion/material/mohr_coulomb.hpp"
 
+#include "suffusion/material/law_registry.hpp"
 #include "suffusion/material/linear_elastic.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -248,6 +249,7 @@ IntegrationReport MohrCoulombLaw::integrate_point(const MohrCoulombState &start,
   {
     end.stress_ = trial;
     end.equivalent_plastic_strain_ = start.equivalent_plastic_strain_;
+    end.plastic_strain_increment_ = 0;
     end.last_return_ = MohrCoulombReturn::elastic;
     if (tangent)
       *tangent = elastic_stiffness_;
@@ -255,10 +257,10 @@ IntegrationReport MohrCoulombLaw::integrate_point(const MohrCoulombState &start,
   }
   // The plastic strain is what the elastic strain lost: Δε^p = C (σ^trial − σ), on the trial's axes.
   const Vector3 plastic_strain = principal_compliance_ * (trial_principal - principal.stress);
-  const double equivalent_plastic_strain =
-      start.equivalent_plastic_strain_ + std::sqrt(2.0 / 3.0) * plastic_strain.norm();
+  const double plastic_strain_increment = std::sqrt(2.0 / 3.0) * plastic_strain.norm();
   end.stress_ = stress_voigt(axes * (-principal.stress).asDiagonal() * axes.transpose());
-  end.equivalent_plastic_strain_ = equivalent_plastic_strain;
+  end.equivalent_plastic_strain_ = start.equivalent_plastic_strain_ + plastic_strain_increment;
+  end.plastic_strain_increment_ = plastic_strain_increment;
   end.last_return_ = principal.region;
   report.tension_cutoff =
       principal.region == MohrCoulombReturn::apex || principal.region == MohrCoulombReturn::tension_cutoff;
@@ -283,5 +285,47 @@ std::unique_ptr<MaterialLaw> MohrCoulombLaw::with_strength_reduced(double factor
   reduced.psi_deg = std::min(reduced_angle_deg(parameters_.psi_deg, factor), reduced.phi_deg);
   reduced.cohesion = parameters_.cohesion / factor;
   return std::make_unique<MohrCoulombLaw>(reduced);
+}
+std::vector<std::string> MohrCoulombLaw::internal_variable_names() const
+{
+  return {"equivalent_plastic_strain", "plastic_strain_increment", "return_region"};
+}
+
+void MohrCoulombLaw::internal_variables(const MaterialState &state, double *values) const
+{
+  const MohrCoulombState &point = MohrCoulombState::of(state);
+  values[0] = point.equivalent_plastic_strain_;
+  values[1] = point.plastic_strain_increment_;
+  values[2] = static_cast<double>(point.last_return_);
+}
+
+const CardSchema<MohrCoulombParameters> &MohrCoulombLaw::card_schema()
+{
+  using tools::closed;
+  using P = MohrCoulombParameters;
+  static const CardSchema<P> schema =
+    CardSchema<P>()
+      .number("young", &P::young, closed(1e3, 1e12, "Pa"), true, "Young's modulus E")
+      .number("poisson", &P::poisson, tools::open(-1, 0.5), true, "Poisson's ratio ν")
+      .number("cohesion", &P::cohesion, closed(0, 1e9, "Pa"), true,
+              "c; 0 is allowed (a cohesionless soil), not together with φ = 0")
+      .number("phi_deg", &P::phi_deg, closed(0, 89, "deg"), true, "friction angle φ")
+      .number("psi_deg", &P::psi_deg, closed(0, 89, "deg"), true, "dilatancy angle ψ ≤ φ (ψ < φ: non-associated)")
+      .number("tension_cutoff", &P::tension_cutoff, closed(0, 1e9, "Pa"), false,
+              "tensile strength: the most tensile principal stress is limited to it")
+      .check([](const P &p, const KeyReader &keys) {
+        if (p.psi_deg > p.phi_deg)
+          keys.fail("psi_deg", "dilatancy angle larger than the friction angle");
+        if (p.cohesion == 0 && p.phi_deg == 0)
+          keys.fail("phi_deg", "zero together with the cohesion: the material would have no strength");
+      });
+  return schema;
+}
+
+LawRegistration mohr_coulomb_registration()
+{
+  return make_registration<MohrCoulombLaw>("mohr-coulomb",
+                                           "linear elasticity, a Mohr–Coulomb surface with non-associated flow and an "
+                                           "optional tension cut-off, perfectly plastic");
 }
 }  // namespace suffusion::material

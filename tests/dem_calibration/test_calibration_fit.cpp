@@ -11,7 +11,7 @@
 
 #include "fit_problem.hpp"
 #include "load_tests.hpp"
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 #include "triaxial_curve.hpp"
 
 namespace calibration = suffusion::calibration;
@@ -32,7 +32,7 @@ material::ChangHicherParameters true_card() {
 /// The law's drained triaxial at one confining stress, written as the point driver would, with
 /// optional Gaussian noise on η and ε_v.
 std::string write_curve(double confining, std::mt19937* noise, double eta_noise, double eps_vol_noise) {
-  const material::ChangHicherLaw law(true_card());
+  const material::ChangHicherIntegrator law(true_card());
   material::LoadTestOptions options;
   options.p0 = confining;
   options.axial_strain = axial_strain;

@@ -13,7 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scalar_targets.hpp"
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 #include "target_fit_problem.hpp"
 
 namespace calibration = suffusion::calibration;
@@ -36,7 +36,7 @@ TEST(CalibrationTargets, RecoversTheUnprintedKeysFromAStartTwentyPercentOff) {
   calibration::TargetSet defaults;
   defaults.degraded_stress_ratios = {0, 0.31, 0.57};
   nlohmann::json targets = nlohmann::json::object();
-  const material::ChangHicherLaw truth(true_card());
+  const material::ChangHicherIntegrator truth(true_card());
   for (const std::string& name : calibration::target_names()) {
     calibration::ScalarTarget target;
     target.name = name;

@@ -1,11 +1,11 @@
 #pragma once
 // A scene with its mesh, laws and fields, ready to solve: what the FE tests build first.
 
-#include "equilibrium.h"
-#include "fields.h"
-#include "geometry.h"
-#include "material_bridge.h"
-#include "scene.h"
+#include "suffusion/fe/equilibrium.hpp"
+#include "suffusion/fe/fields.hpp"
+#include "suffusion/fe/geometry.hpp"
+#include "suffusion/fe/material_bridge.hpp"
+#include "suffusion/fe/scene.hpp"
 
 #include <memory>
 #include <string>
@@ -26,10 +26,10 @@ struct Problem
     equilibrium = std::make_unique<Equilibrium<dim>>(scene, triangulation, materials, pore_pressure);
   }
   /// The scene of a file, with its linear solver replaced unless "auto".
-  explicit Problem(const std::string &file, const std::string &linear_solver = "auto")
+  explicit Problem(const std::string &file, LinearSolver linear_solver = LinearSolver::automatic)
     : Problem(with_linear_solver(Scene::read(file), linear_solver))
   {}
-  static Scene with_linear_solver(Scene scene, const std::string &linear_solver)
+  static Scene with_linear_solver(Scene scene, LinearSolver linear_solver)
   {
     scene.solver.linear_solver = linear_solver;
     return scene;

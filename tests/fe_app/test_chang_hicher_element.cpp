@@ -3,7 +3,7 @@
 // quadrature points, the bridge's sign and Voigt conversion, the law from its card), against the
 // material-point driver's drained triaxial (suffusion-point's library).
 
-#include "material_bridge.h"
+#include "suffusion/fe/material_bridge.hpp"
 
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_q.h>
@@ -19,6 +19,7 @@
 
 #include <load_tests.hpp>
 #include <suffusion/material/card.hpp>
+#include <suffusion/material/chang_hicher_parameters.hpp>
 
 using namespace suffusion;
 
@@ -47,7 +48,7 @@ private:
 TEST(ChangHicherElement, TriaxialThroughTheInterfaceMatchesThePointDriver)
 {
   const material::MaterialCard card = material::read_card(SUFFUSION_SOURCE_DIR "/material/cards/seed_table2.json");
-  const material::ChangHicherLaw point_law(std::get<material::ChangHicherParameters>(card.parameters));
+  const material::ChangHicherIntegrator point_law(card.parameters_as<material::ChangHicherParameters>());
   material::LoadTestOptions options;
   options.axial_strain = 0.03;  // through the peak (≈ 0.65 %) into softening
   options.steps = 150;

@@ -1,8 +1,10 @@
 // The equilibrium solver: the elastic gravity column against the exact answer, the assembled
 // tangent against finite differences of the residual, and Newton's convergence rate.
 
-#include "problem.h"
-#include "stages.h"
+#include "problem.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/fe/fe_values.h>
@@ -30,7 +32,7 @@ const std::string test_scene(const std::string &name)
 /// Gravity on an elastic column with rollers on its sides: the largest errors of σ_v against
 /// γ (H − y) and of σ_h / σ_v against ν/(1−ν) (shears against zero), over every quadrature point.
 template <int dim>
-std::pair<double, double> column_errors(const std::string &file, const std::string &linear_solver)
+std::pair<double, double> column_errors(const std::string &file, LinearSolver linear_solver)
 {
   Problem<dim> problem(file, linear_solver);
   dealii::ConditionalOStream quiet(std::cout, false);
@@ -63,19 +65,19 @@ std::pair<double, double> column_errors(const std::string &file, const std::stri
 TEST(GravityColumn, LevelGroundGivesTheExactVerticalAndHorizontalStresses)
 {
   // Plane strain: σ_zz = ν (σ_xx + σ_yy) = ν/(1−ν) σ_v as well.
-  const auto [vertical, ratio] = column_errors<2>(shipped("k0_column.prm"), "direct");
+  const auto [vertical, ratio] = column_errors<2>(shipped("k0_column.prm"), LinearSolver::direct);
   EXPECT_LT(vertical, 1e-10);
   EXPECT_LT(ratio, 1e-10);
 }
 
 TEST(GravityColumn, ThreeDimensionalColumnIsExactWithTheDirectAndTheMultigridSolver)
 {
-  for (const char *solver : {"direct", "gmres-amg"})
+  for (const LinearSolver solver : {LinearSolver::direct, LinearSolver::gmres_amg})
   {
     const auto [vertical, ratio] = column_errors<3>(test_scene("column_3d.prm"), solver);
     // GMRES stops at a relative residual of 1e-10: the stresses are that exact, not more.
-    EXPECT_LT(vertical, 1e-8) << solver;
-    EXPECT_LT(ratio, 1e-8) << solver;
+    EXPECT_LT(vertical, 1e-8) << to_string(solver);
+    EXPECT_LT(ratio, 1e-8) << to_string(solver);
   }
 }
 

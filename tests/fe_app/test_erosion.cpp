@@ -2,9 +2,12 @@
 // of MODEL.md, 1 + e = (1 + e_s)(V/V_s)/(1 − fe), through gravity loading and erosion; and the
 // coarse dike scenes: erosion at the toe fails the dike, erosion under the crest does not.
 
-#include "problem.h"
-#include "simulation.h"
-#include "stages.h"
+#include "gold_answers.hpp"
+#include "problem.hpp"
+#include "suffusion/fe/simulation.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 #include <deal.II/fe/fe_values.h>
@@ -109,9 +112,8 @@ TEST(Erosion, ToeDrainEndsTheStrengthReductionOnAMechanism)
   // With the toe drain the downstream face has no seepage face, and on this coarse dike with the
   // 2x21-plane card the strength reduction ends on a mechanism: the same bracket whatever the
   // trials' smallest step, and the crest moving far more in the last trial that held than under
-  // gravity (measured: 2.28 with 3 and 5 halvings, 12.7 against 6.3 mm). Without the drain the
-  // highest trial that holds moves it 1.2 times; with the shipped 2x37-plane card at 1e-5 the
-  // fill's tip at the toe stops the trials at 1.68, 1.08 times (fe_app/README.md).
+  // gravity. Without the drain the highest trial that holds moves it barely more than gravity
+  // does (fe_app/docs/validation.md).
   // The trial-history test's coarse dike (its 2x21-plane card at 1e-4), before erosion only,
   // with the phreatic line of fe_app/scenes/toe_drain.prm and a final bracket 0.0625 wide.
   Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/dike_toe_fos_coarse.prm");
@@ -146,4 +148,7 @@ TEST(Erosion, CoarseDikeHoldsLongerUnderCrestErosionThanUnderToeErosion)
   EXPECT_GE(crest_reached, toe_reached + 0.03);
   // The crest zone settles the crest (the monitor), by more than a tenth of a millimetre.
   EXPECT_LT(crest["erosion"]["monitor_displacement"][1].get<double>(), -1e-4);
+  // And both answers are the committed ones.
+  gold_files::expect_gold_answers(toe, "dike_toe_coarse", 0);
+  gold_files::expect_gold_answers(crest, "dike_crest_coarse", 0);
 }

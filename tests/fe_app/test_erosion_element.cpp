@@ -4,8 +4,10 @@
 // loading stage, fe handed to every point, the erosion stage's step control and failure
 // criterion) on a problem whose answer is one material point's.
 
-#include "problem.h"
-#include "stages.h"
+#include "problem.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 
@@ -13,6 +15,7 @@
 
 #include <load_tests.hpp>
 #include <suffusion/material/card.hpp>
+#include <suffusion/material/chang_hicher_parameters.hpp>
 
 #include <algorithm>
 #include <iostream>
@@ -42,7 +45,7 @@ TEST(ErosionElement, StressControlledElementFailsAtThePointDriversErodedFraction
   // The driver: isotropic at 100 kPa, σ1 raised at constant σ3 to η = 0.86, then fe to 10 % in
   // steps of 1e-4 (failure bisected within a step).
   const material::MaterialCard card = material::read_card(SUFFUSION_SOURCE_DIR "/material/cards/seed_table2.json");
-  const material::ChangHicherLaw point_law(std::get<material::ChangHicherParameters>(card.parameters));
+  const material::ChangHicherIntegrator point_law(card.parameters_as<material::ChangHicherParameters>());
   material::LoadTestOptions options;
   options.eta = 0.86;
   options.fe_max = 0.1;

@@ -3,8 +3,10 @@
 // elastic column; the zone helpers; and a 3D dike section extruded from its plane mesh, with a
 // pocket that does not span it.
 
-#include "problem.h"
-#include "stages.h"
+#include "problem.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 

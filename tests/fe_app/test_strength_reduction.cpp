@@ -2,9 +2,11 @@
 // slope (every surface point at the apex of Mohr–Coulomb), and a trial above the factor of safety
 // that must fail, not hang.
 
-#include "problem.h"
-#include "simulation.h"
-#include "stages.h"
+#include "problem.hpp"
+#include "suffusion/fe/simulation.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 
@@ -148,7 +150,7 @@ TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSa
       }
   EXPECT_GT(on_cutoff, 0u);
 
-  const StrengthReductionResult reduction = reduce_strength(scene, equilibrium, gravity->norm(), quiet);
+  const StrengthReductionResult reduction = reduce_strength(ReductionContext<2>{scene, equilibrium, quiet, gravity->norm()});
   ASSERT_TRUE(reduction.upper);
   // Tensile strength only adds to the resistance: no more than the slope with it (≈ 1.40).
   EXPECT_GT(reduction.factor_of_safety(), 1.2);

@@ -5,7 +5,7 @@
 // next cell, which on several threads often runs elsewhere; near a limit state that round-off
 // decided a strength-reduction trial, and the factor of safety moved by a bracket.)
 
-#include "problem.h"
+#include "problem.hpp"
 
 #include <deal.II/base/multithread_info.h>
 

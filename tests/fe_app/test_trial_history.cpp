@@ -3,8 +3,11 @@
 // that failed earlier fails again without a solve. That must give the answers of rebuilding every
 // trial from the initial state, for fewer Newton iterations.
 
-#include "problem.h"
-#include "stages.h"
+#include "gold_answers.hpp"
+#include "problem.hpp"
+#include "suffusion/fe/erosion.hpp"
+#include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
 
@@ -39,12 +42,12 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
   // Both histories know how far every trial got (a failure that a larger F outlasted goes on
   // with finer steps); only the first keeps the states to go on from.
   TrialHistory<2> history, rebuilt_history(false);
-  const StrengthReductionResult before =
-    reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, 0.0, std::nullopt, &history);
+  const ReductionContext<2> reusing{scene, equilibrium, log, gravity->norm(), &problem.eroded_fraction, &history};
+  const ReductionContext<2> rebuilding{scene, equilibrium, log, gravity->norm(), &problem.eroded_fraction,
+                                       &rebuilt_history};
+  const StrengthReductionResult before = reduce_strength(reusing);
   EXPECT_EQ(history.size(), before.trials.size());
-  const StrengthReductionResult before_again = reduce_strength(scene, equilibrium, gravity->norm(), log,
-                                                               &problem.eroded_fraction, 0.0, std::nullopt,
-                                                               &rebuilt_history);
+  const StrengthReductionResult before_again = reduce_strength(rebuilding);
   EXPECT_EQ(before.lower, before_again.lower);
   EXPECT_EQ(before.upper, before_again.upper);
   std::optional<StrengthReductionResult> reused, rebuilt;
@@ -52,16 +55,20 @@ TEST(TrialHistory, ReusedTrialsGiveTheFactorsOfSafetyOfRebuiltOnesForFewerIterat
   const ErosionResult erosion = erode(
     scene, equilibrium, problem.eroded_fraction, log, [](const ErosionRecord &) {}, [&](double time) {
       monitor_before = equilibrium.monitor_displacement();
-      reused = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time,
-                               std::nullopt, &history);
-      rebuilt = reduce_strength(scene, equilibrium, gravity->norm(), log, &problem.eroded_fraction, time,
-                                std::nullopt, &rebuilt_history);
+      reused = reduce_strength(reusing, time);
+      rebuilt = reduce_strength(rebuilding, time);
       monitor_after = equilibrium.monitor_displacement();
     });
   ASSERT_TRUE(erosion.completed) << discarded.str();
   ASSERT_TRUE(reused && rebuilt);
   // The erosion goes on from the state the reductions found.
   EXPECT_EQ(monitor_before, monitor_after);
+
+  // The factors of safety before erosion and at t = 0.05 are the committed ones, within a bracket.
+  const nlohmann::json gold = gold_files::gold_answers("dike_toe_fos_coarse");
+  const double bracket = 2 * scene.strength_reduction.tolerance;
+  gold_files::expect_near_gold(before.factor_of_safety(), gold["fos_at"][0]["fos"], bracket, 0, "FoS before erosion");
+  gold_files::expect_near_gold(reused->factor_of_safety(), gold["fos_at"][1]["fos"], bracket, 0, "FoS at t = 0.05");
 
   // One rank, the same steps from the same states: the same numbers, not nearly.
   EXPECT_EQ(reused->lower, rebuilt->lower);

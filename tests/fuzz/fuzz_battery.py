@@ -7,8 +7,9 @@ and no *.partial file left behind; after an exit 2, no output at all.
     fuzz_battery.py TOOL --bin DIR --source DIR --work DIR
 
 TOOL is suffusion-point, suffusion-dem, suffusion-calibrate or suffusion-fe. The tables of numeric
-options below are checked against each tool's --help, so that a new option cannot be forgotten; the
-card keys and their ranges are read from the card tables of material/README.md. Runs are kept tiny
+options below are checked against each tool's --help, so that a new option cannot be forgotten; every
+law's numeric card keys and their ranges come from the law registry (suffusion-point
+--print-card-keys json), so that a new key or law cannot be forgotten either. Runs are kept tiny
 (few steps, few spheres, one fit iteration) so that a tool's battery takes seconds.
 """
 import argparse
@@ -176,17 +177,28 @@ class Battery:
             copies[kind] = path
         return copies
 
-    # ---- card keys from the README ---------------------------------------------------------------
+    # ---- card keys from the law registry -------------------------------------------------------
+    def card_keys(self):
+        """{model: [key, ...]} of the registry's keys, each key a dict (name, number, required, low, high,
+        low_open, high_open, only_with)."""
+        output = subprocess.run([os.path.join(self.bin, "suffusion-point"), "--print-card-keys", "json"],
+                                capture_output=True, text=True, check=True).stdout
+        return {model: law["keys"] for model, law in json.loads(output).items()}
+
     def card_tables(self):
-        """{key: (low, high, low_open, high_open, required)} from material/README.md's card tables."""
-        with open(os.path.join(self.source, "material", "README.md")) as text:
-            readme = text.read()
+        """{key: (low, high, low_open, high_open, required)} of every numeric key of every law."""
         ranges = {}
-        row = re.compile(r"^\| `(\w+)` \| ([^|]*) \| ([\[(])([-\w.]+), ([-\w.]+)([\])])[^|]* \|", re.MULTILINE)
-        for match in row.finditer(readme):
-            ranges[match.group(1)] = (float(match.group(4)), float(match.group(5)), match.group(3) == "(",
-                                      match.group(6) == ")", match.group(2).startswith("required"))
+        for keys in self.card_keys().values():
+            for key in keys:
+                if key["number"]:
+                    ranges[key["name"]] = (key["low"], key["high"], key["low_open"], key["high_open"],
+                                           key["required"])
         return ranges
+
+    def numeric_keys(self, model, only_with=None):
+        """The numeric keys of a model that belong to a card without condition (only_with None) or only
+        under the condition {key: value}."""
+        return [key["name"] for key in self.card_keys()[model] if key["number"] and key["only_with"] == only_with]
 
     def card_cases(self, base_card, ranges, keys, run_card, directory):
         """For every key: missing, wrong type, "NaN" as a string, just and far outside its range."""
@@ -239,12 +251,11 @@ def point_battery(b):
                                 "--axial-strain", "0.01", "--out", out, "--summary", summary],
               [out, summary], named, directory, must_refuse=must_refuse)
     ranges = b.card_tables()
-    chang_hicher_keys = ["e0", "contact_density", "branch_length", "kn_over_d", "kt_over_kn", "kp_over_kn", "e_ref",
-                         "p_ref", "lambda", "phi_mu_deg", "phi_0_deg", "m", "p_floor", "tolerance"]
-    b.card_cases(quick, ranges, chang_hicher_keys, run_card, directory)
+    b.card_cases(quick, ranges, b.numeric_keys("chang-hicher"), run_card, directory)
     hertz = dict(quick, contact_elasticity="hertz-mindlin", grain_shear_modulus=29e9, kn_over_d=1.7e10,
                  kp_over_kn=0.015)
-    b.card_cases(hertz, ranges, ["grain_shear_modulus", "hertz_exponent"], run_card, directory)
+    b.card_cases(hertz, ranges, b.numeric_keys("chang-hicher", {"contact_elasticity": "hertz-mindlin"}), run_card,
+                 directory)
     for kind, path in b.hostile_copies(card, directory, "card").items():
         run_card("card file " + kind, path, [path])
     path_file = os.path.join(directory, "path.csv")
@@ -409,9 +420,8 @@ def fe_battery(b):
             text.write(base.replace(card, path))
         cases.append((scene_path, name, named[0], must_refuse))
     ranges = b.card_tables()
-    for model_card, keys in (("griffiths_lane_ex1.json", ["young", "poisson", "cohesion", "phi_deg", "psi_deg",
-                                                          "tension_cutoff"]),
-                             ("elastic_column.json", ["young", "poisson"])):
+    for model_card, keys in (("griffiths_lane_ex1.json", b.numeric_keys("mohr-coulomb")),
+                             ("elastic_column.json", b.numeric_keys("linear-elastic"))):
         with open(os.path.join(b.source, "material", "cards", model_card)) as text:
             model = json.load(text)
         b.card_cases(model, ranges, keys, check_card, b.directory("fe/" + model_card.split(".")[0]))

@@ -6,6 +6,7 @@ add_executable(test_material
   test_integration.cpp
   test_driver.cpp
   test_card.cpp
+  test_law_registry.cpp
   test_hertz_mindlin.cpp
   test_mohr_coulomb.cpp
   test_material_laws.cpp
@@ -17,3 +18,8 @@ target_compile_definitions(test_material PRIVATE
   SUFFUSION_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SUFFUSION_BINARY_DIR="${CMAKE_BINARY_DIR}")
 gtest_discover_tests(test_material DISCOVERY_TIMEOUT 60)
+
+# The card tables of material/README.md are the registry's own (suffusion-point --print-card-keys).
+add_test(NAME material_card_tables_are_current
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_card_tables.py
+                 ${CMAKE_BINARY_DIR}/bin/suffusion-point ${PROJECT_SOURCE_DIR}/material/README.md)

@@ -1,6 +1,8 @@
 // Material cards: the seed card parses; every kind of bad input is rejected with the key named.
 
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
+#include "suffusion/material/mohr_coulomb.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -37,7 +39,7 @@ TEST(Card, SeedCardHasTheSeedValues)
 {
   const MaterialCard card = read_card(SUFFUSION_SOURCE_DIR "/material/cards/seed_table2.json");
   ASSERT_EQ(card.model, "chang-hicher");
-  const auto &p = std::get<ChangHicherParameters>(card.parameters);
+  const auto &p = card.parameters_as<ChangHicherParameters>();
   EXPECT_EQ(p.planes, "bazant-oh-37");
   EXPECT_DOUBLE_EQ(p.e0, 0.631);
   EXPECT_DOUBLE_EQ(p.contact_density, 3.14);
@@ -51,8 +53,8 @@ TEST(Card, SeedCardHasTheSeedValues)
 
 TEST(Card, RoundTripKeepsEveryValue)
 {
-  const auto p = std::get<ChangHicherParameters>(parse_card(seed_card(), "seed").parameters);
-  const auto q = std::get<ChangHicherParameters>(parse_card(to_json(p), "round trip").parameters);
+  const auto p = parse_card(seed_card(), "seed").parameters_as<ChangHicherParameters>();
+  const auto q = parse_card(to_json(p), "round trip").parameters_as<ChangHicherParameters>();
   EXPECT_EQ(to_json(p), to_json(q));
 }
 
@@ -136,10 +138,10 @@ TEST(Card, HertzMindlinContactsAreAnOption)
   json card = seed_card();
   card["contact_elasticity"] = "hertz-mindlin";
   card["grain_shear_modulus"] = 29e9;
-  const auto p = std::get<ChangHicherParameters>(parse_card(card, "hm").parameters);
+  const auto p = parse_card(card, "hm").parameters_as<ChangHicherParameters>();
   EXPECT_EQ(p.contact_elasticity, "hertz-mindlin");
   EXPECT_DOUBLE_EQ(p.hertz_exponent, 1.0 / 3.0);  // defaulted
-  const auto q = std::get<ChangHicherParameters>(parse_card(to_json(p), "round trip").parameters);
+  const auto q = parse_card(to_json(p), "round trip").parameters_as<ChangHicherParameters>();
   EXPECT_EQ(to_json(p), to_json(q));
 
   json missing = card;
@@ -162,14 +164,14 @@ TEST(Card, MohrCoulombTensionCutoffIsOptional)
   const json base = {{"model", "mohr-coulomb"}, {"young", 1e7}, {"poisson", 0.3},
                      {"cohesion", 0}, {"phi_deg", 30}, {"psi_deg", 30}};
   // A cohesionless card is valid (the infinite slope); without the key there is no cut-off.
-  const auto absent = std::get<MohrCoulombParameters>(parse_card(base, "mc").parameters);
+  const auto absent = parse_card(base, "mc").parameters_as<MohrCoulombParameters>();
   EXPECT_EQ(absent.cohesion, 0.0);
   EXPECT_EQ(absent.tension_cutoff, HUGE_VAL);
   json card = base;
   card["tension_cutoff"] = 0;
-  EXPECT_EQ(std::get<MohrCoulombParameters>(parse_card(card, "mc").parameters).tension_cutoff, 0.0);
+  EXPECT_EQ(parse_card(card, "mc").parameters_as<MohrCoulombParameters>().tension_cutoff, 0.0);
   card["tension_cutoff"] = 2e3;
-  EXPECT_EQ(std::get<MohrCoulombParameters>(parse_card(card, "mc").parameters).tension_cutoff, 2e3);
+  EXPECT_EQ(parse_card(card, "mc").parameters_as<MohrCoulombParameters>().tension_cutoff, 2e3);
 
   card["tension_cutoff"] = -1;
   EXPECT_NE(rejection(card).find("'tension_cutoff': value -1 is out of range"), std::string::npos) << rejection(card);

@@ -1,7 +1,7 @@
 // The law's micromechanics: static hypothesis, elasticity, the consistent tangent, objectivity.
 
 #include "suffusion/material/card.hpp"
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 
 #include "law_fixtures.hpp"
 
@@ -21,7 +21,7 @@ const ChangHicherParameters seed{};  // the defaults are the seed's Table 2
 
 TEST(ChangHicher, IsotropicBulkModulusIsNlSquaredKnOverNine)
 {
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   const Matrix6 tangent = law.elastic_tangent(Vector6::Zero(), seed.e0);
   // K = (N/V) l² k_n / 9 with N/V = ρ / l³ at e0 and k_n = (k_n/D) l.
   const double l = seed.branch_length;
@@ -29,7 +29,7 @@ TEST(ChangHicher, IsotropicBulkModulusIsNlSquaredKnOverNine)
   const double bulk = tangent.topLeftCorner<3, 3>().sum() / 9.0;
   EXPECT_NEAR(bulk, expected, 1e-9 * expected);
   // The same from an actual isotropic increment of the integrator (no sliding at r = 0).
-  ChangHicherState start = law.initial_state(isotropic(100e3), seed.e0), end;
+  ChangHicherPointState start = law.initial_state(isotropic(100e3), seed.e0), end;
   // A volumetric strain at constant e would need e to stay put: use a tiny one and compare.
   const double strain = 1e-7;
   ASSERT_EQ(law.integrate(start, (Vector6() << strain, strain, strain, 0, 0, 0).finished(), 0.0, end, nullptr).status,
@@ -71,12 +71,12 @@ TEST(ChangHicher, ConsistentTangentMatchesFiniteDifferencesInThePlasticRegime)
   {
     ChangHicherParameters p = seed;
     p.planes = rule;
-    const ChangHicherLaw law(p);
-    const ChangHicherState start = sheared_state(law, 0.004, 40);
+    const ChangHicherIntegrator law(p);
+    const ChangHicherPointState start = sheared_state(law, 0.004, 40);
     ASSERT_GT(law.max_mobilised_ratio(start), 0.5);
     // A loading increment with shear and volume change, so that every term of the tangent acts.
     const Vector6 increment = (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
-    ChangHicherState end;
+    ChangHicherPointState end;
     Matrix6 tangent;
     IntegrationOptions options;
     options.tolerance = 1e-2;  // one step, no sub-steps: the tangent is then exactly consistent
@@ -92,14 +92,14 @@ TEST(ChangHicher, ConsistentTangentIncludesErosion)
 {
   // The tangent at a step that also raises fe: e then depends on both, and the test checks that
   // the void-ratio coupling of the tangent is right when N/V and tan Φ_p move with erosion.
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = sheared_state(law, 0.003, 30);
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = sheared_state(law, 0.003, 30);
   // Generic, not axisymmetric: at σ2 = σ3 the lateral planes carry no shear, and their
   // contraction ∝ |T| has a kink there where no derivative exists.
   const Vector6 increment = (Vector6() << 1e-5, -2e-6, -3e-6, 2e-6, -1e-6, 1e-6).finished();
   IntegrationOptions options;
   options.tolerance = 1e-2;
-  ChangHicherState end;
+  ChangHicherPointState end;
   Matrix6 tangent;
   ASSERT_EQ(law.integrate(start, increment, 0.002, end, &tangent, options).status, IntegrationStatus::ok);
   const Matrix6 numerical = numerical_tangent(law, start, increment, 0.002, options);
@@ -111,17 +111,17 @@ TEST(ChangHicher, ConsistentTangentAlongTheTriaxialAndWithErosion)
   // Wider than the two tests above: states from early hardening to past the peak, small and
   // large steps, with and without erosion in the step (in three of these cases the tangent and
   // central differences once differed by up to 1e-4).
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   IntegrationOptions options;
   options.tolerance = 1e-2;  // one step: the tangent is then exactly consistent
   for (const double axial : {0.004, 0.02, 0.04})
   {
-    const ChangHicherState start = sheared_state(law, axial, 40);
+    const ChangHicherPointState start = sheared_state(law, axial, 40);
     for (const double scale : {1.0, 10.0})
       for (const double fe : {0.0, 0.002})
       {
         const Vector6 increment = scale * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
-        ChangHicherState end;
+        ChangHicherPointState end;
         Matrix6 tangent;
         ASSERT_EQ(law.integrate(start, increment, fe, end, &tangent, options).status, IntegrationStatus::ok);
         const Matrix6 numerical = numerical_tangent(law, start, increment, fe, options);
@@ -139,7 +139,7 @@ TEST(ChangHicher, ConsistentTangentOfASubsteppedIncrement)
   // Loading fifty usual steps at once, early in hardening and near the peak, with and without
   // erosion, so that every start-state term acts (each one left out errs by 0.5 % to 99 %;
   // the last sub-step's tangent by 1 % to 3.4 %).
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   // The differences see the sub-steps' sizes move with the strain as well, by ∝ the tolerance
   // (1.5e-4 at 1e-5, 1e-5 at 1e-6, measured); at 1e-7 that is below 3e-5.
   IntegrationOptions options;
@@ -147,9 +147,9 @@ TEST(ChangHicher, ConsistentTangentOfASubsteppedIncrement)
   for (const double axial : {0.004, 0.02})
     for (const double fe : {0.0, 0.002})
     {
-      const ChangHicherState start = sheared_state(law, axial, 40);
+      const ChangHicherPointState start = sheared_state(law, axial, 40);
       const Vector6 increment = 50 * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
-      ChangHicherState end;
+      ChangHicherPointState end;
       Matrix6 tangent;
       const IntegrationReport report = law.integrate_substepped(start, increment, fe, end, &tangent, options);
       ASSERT_EQ(report.status, IntegrationStatus::ok);
@@ -166,9 +166,9 @@ TEST(ChangHicher, RotatedLoadingGivesTheRotatedResponse)
   // Objectivity up to the rule's anisotropy: rotating a triaxial path rotates the stress
   // response. The 37-plane rule is exact to degree 11, so the difference is small but not zero;
   // a rotation by a symmetry of the rule (90° about an axis) must be exact.
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   auto run = [&](const Matrix3 &rotation) {
-    ChangHicherState state = law.initial_state(isotropic(100e3), seed.e0), next;
+    ChangHicherPointState state = law.initial_state(isotropic(100e3), seed.e0), next;
     const Matrix3 strain = rotation * Vector3(1e-4, -5e-6, -5e-6).asDiagonal() * rotation.transpose();
     for (int i = 0; i < 40; ++i)
     {

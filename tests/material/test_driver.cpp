@@ -15,9 +15,9 @@ using namespace suffusion::material;
 
 namespace
 {
-const ChangHicherLaw &seed_law()
+const ChangHicherIntegrator &seed_law()
 {
-  static const ChangHicherLaw law{ChangHicherParameters{}};
+  static const ChangHicherIntegrator law{ChangHicherParameters{}};
   return law;
 }
 

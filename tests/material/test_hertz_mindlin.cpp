@@ -1,6 +1,6 @@
 // The Hertz–Mindlin card option: contact stiffness k = k0 (f_n / (G_g l²))^n with a floor.
 
-#include "suffusion/material/chang_hicher.hpp"
+#include "suffusion/material/chang_hicher_integrator.hpp"
 
 #include "law_fixtures.hpp"
 #include "load_tests.hpp"
@@ -44,7 +44,7 @@ double expected_bulk(const ChangHicherParameters &p, double mean_stress_value)
 TEST(HertzMindlin, IsotropicBulkModulusGrowsWithTheContactForce)
 {
   const ChangHicherParameters p = hertz_mindlin_card();
-  const ChangHicherLaw law(p);
+  const ChangHicherIntegrator law(p);
   for (const double pressure : {50e3, 100e3, 200e3})
   {
     const Matrix6 tangent = law.elastic_tangent(isotropic(pressure), p.e0);
@@ -55,7 +55,7 @@ TEST(HertzMindlin, IsotropicBulkModulusGrowsWithTheContactForce)
   const auto bulk_at = [&](double pressure) { return law.elastic_tangent(isotropic(pressure), p.e0).topLeftCorner<3, 3>().sum(); };
   EXPECT_NEAR(bulk_at(200e3) / bulk_at(50e3), std::cbrt(4.0), 1e-9);
   // At 100 kPa it equals the seed's linear contacts, by the choice of k_n0.
-  const ChangHicherLaw linear{ChangHicherParameters{}};
+  const ChangHicherIntegrator linear{ChangHicherParameters{}};
   const double linear_bulk = linear.elastic_tangent(isotropic(100e3), p.e0).topLeftCorner<3, 3>().sum();
   EXPECT_NEAR(bulk_at(100e3), linear_bulk, 1e-9 * linear_bulk);
 }
@@ -63,7 +63,7 @@ TEST(HertzMindlin, IsotropicBulkModulusGrowsWithTheContactForce)
 TEST(HertzMindlin, TheFloorKeepsTheStiffnessAtZeroStressFinite)
 {
   const ChangHicherParameters p = hertz_mindlin_card();
-  const ChangHicherLaw law(p);
+  const ChangHicherIntegrator law(p);
   const Matrix6 at_zero = law.elastic_tangent(Vector6::Zero(), p.e0);
   ASSERT_TRUE(at_zero.allFinite());
   const double bulk = at_zero.topLeftCorner<3, 3>().sum() / 9.0;
@@ -77,7 +77,7 @@ TEST(HertzMindlin, IsotropicCompressionFromZeroStressFollowsTheHertzCurve)
   // volume strain is ε_v = (3/l) ∫₀^f df/k_n exactly, whatever the steps: the end mean stress
   // follows from inverting that integral (here by bisection) at the end void ratio.
   const ChangHicherParameters p = hertz_mindlin_card();
-  const ChangHicherLaw law(p);
+  const ChangHicherIntegrator law(p);
   const double l = p.branch_length, n = p.hertz_exponent, reference = p.grain_shear_modulus * l * l;
   const double k0 = p.kn_over_d * l, floor_force = 3 * p.p_floor * l * l / p.contact_density;
   const double floor_compliance = std::pow(reference / floor_force, n) / k0;
@@ -89,7 +89,7 @@ TEST(HertzMindlin, IsotropicCompressionFromZeroStressFollowsTheHertzCurve)
   };
   for (const double volume_strain : {1e-4, 1e-3})
   {
-    ChangHicherState state = law.initial_state(Vector6::Zero(), p.e0), next;
+    ChangHicherPointState state = law.initial_state(Vector6::Zero(), p.e0), next;
     const Vector6 step = (Vector6() << 1, 1, 1, 0, 0, 0).finished() * (volume_strain / 3 / 20);
     for (int i = 0; i < 20; ++i)
     {
@@ -111,15 +111,15 @@ TEST(HertzMindlin, IsotropicCompressionFromZeroStressFollowsTheHertzCurve)
 
 TEST(HertzMindlin, ConsistentTangentMatchesFiniteDifferencesInThePlasticRegime)
 {
-  const ChangHicherLaw law(hertz_mindlin_card());
-  const ChangHicherState start = sheared_state(law, 0.004, 40);
+  const ChangHicherIntegrator law(hertz_mindlin_card());
+  const ChangHicherPointState start = sheared_state(law, 0.004, 40);
   ASSERT_GT(law.max_mobilised_ratio(start), 0.5);
   const Vector6 increment = (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
   IntegrationOptions options;
   options.tolerance = 1e-2;  // one step: the tangent is then exactly consistent
   for (const double fe : {0.0, 0.002})  // with erosion the void-ratio coupling acts too
   {
-    ChangHicherState end;
+    ChangHicherPointState end;
     Matrix6 tangent;
     ASSERT_EQ(law.integrate(start, increment, fe, end, &tangent, options).status, IntegrationStatus::ok);
     const Matrix6 numerical = numerical_tangent(law, start, increment, fe, options);
@@ -131,14 +131,14 @@ TEST(HertzMindlin, ConsistentTangentOfASubsteppedIncrement)
 {
   // As ChangHicher.ConsistentTangentOfASubsteppedIncrement, with the start terms of the
   // hypoelastic shear increment in the chain as well.
-  const ChangHicherLaw law(hertz_mindlin_card());
-  const ChangHicherState start = sheared_state(law, 0.004, 40);
+  const ChangHicherIntegrator law(hertz_mindlin_card());
+  const ChangHicherPointState start = sheared_state(law, 0.004, 40);
   const Vector6 increment = 50 * (Vector6() << 2e-5, -6e-6, -8e-6, 3e-6, -2e-6, 1e-6).finished();
   IntegrationOptions options;
   options.tolerance = 1e-7;  // the sub-steps' sizes move with the strain by ∝ the tolerance
   for (const double fe : {0.0, 0.002})
   {
-    ChangHicherState end;
+    ChangHicherPointState end;
     Matrix6 tangent;
     const IntegrationReport report = law.integrate_substepped(start, increment, fe, end, &tangent, options);
     ASSERT_EQ(report.status, IntegrationStatus::ok);
@@ -156,7 +156,7 @@ TEST(HertzMindlin, DrainedTriaxialKeepsThePlasticStrength)
     LoadTestOptions options;
     options.axial_strain = 0.05;
     options.steps = 250;
-    const LoadTestResult result = run_load_test(ChangHicherLaw(p), "drained-triaxial", options);
+    const LoadTestResult result = run_load_test(ChangHicherIntegrator(p), "drained-triaxial", options);
     EXPECT_FALSE(result.failed) << result.failure_reason;
     double largest = 0;
     for (const LoadRecord &record : result.records)

@@ -2,6 +2,7 @@
 
 #include "load_tests.hpp"
 #include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -20,7 +21,7 @@ const ChangHicherParameters seed{};
 Vector6 isotropic(double p) { return (Vector6() << p, p, p, 0, 0, 0).finished(); }
 
 /// The state after drained loading to η at 100 kPa (stress-controlled, as the erosion test).
-ChangHicherState loaded_to(const ChangHicherLaw &law, double eta)
+ChangHicherPointState loaded_to(const ChangHicherIntegrator &law, double eta)
 {
   MaterialPoint point(law, law.initial_state(isotropic(100e3), seed.e0));
   const double axial = 100e3 * (3 + 2 * eta) / (3 - eta);
@@ -35,7 +36,7 @@ ChangHicherState loaded_to(const ChangHicherLaw &law, double eta)
 }
 
 /// Every plane strictly below its asymptote, every number finite.
-void expect_admissible(const ChangHicherLaw &law, const ChangHicherState &state)
+void expect_admissible(const ChangHicherIntegrator &law, const ChangHicherPointState &state)
 {
   EXPECT_TRUE(state.stress.allFinite());
   EXPECT_TRUE(std::isfinite(state.void_ratio));
@@ -46,9 +47,9 @@ void expect_admissible(const ChangHicherLaw &law, const ChangHicherState &state)
 TEST(HardCases, ExtensionAtTheSurfaceOpensThePointInsteadOfTension)
 {
   // p' → 0: a small stress and a strain that pulls the grains apart.
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = law.initial_state(isotropic(50.0), seed.e0);
-  ChangHicherState end;
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = law.initial_state(isotropic(50.0), seed.e0);
+  ChangHicherPointState end;
   Matrix6 tangent;
   const IntegrationReport report =
     law.integrate_substepped(start, (Vector6() << -1e-3, -1e-3, -1e-3, 0, 0, 0).finished(), 0.0, end, &tangent);
@@ -57,7 +58,7 @@ TEST(HardCases, ExtensionAtTheSurfaceOpensThePointInsteadOfTension)
   EXPECT_EQ(end.stress, Vector6::Zero());  // no tension
   EXPECT_TRUE(tangent.allFinite());
   // From the open state, compression is carried again.
-  ChangHicherState again;
+  ChangHicherPointState again;
   ASSERT_EQ(law.integrate_substepped(end, (Vector6() << 1e-4, 1e-4, 1e-4, 0, 0, 0).finished(), 0.0, again, nullptr).status,
             IntegrationStatus::ok);
   EXPECT_GT(mean_stress(again.stress), 0);
@@ -69,9 +70,9 @@ TEST(HardCases, ShearAtZeroConfinementOpensThePoint)
   // The crest of a cohesionless dike: from zero stress, an in-plane shear with no volume change
   // cannot be carried by any admissible stress: the point opens (before: refused as no
   // equilibrium, which stalled every gravity step of an FE dike).
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = law.initial_state(Vector6::Zero(), seed.e0);
-  ChangHicherState end;
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = law.initial_state(Vector6::Zero(), seed.e0);
+  ChangHicherPointState end;
   Matrix6 tangent;
   const IntegrationReport report =
     law.integrate_substepped(start, (Vector6() << 1.001e-5, -1e-5, 0, 2e-5, 0, 0).finished(), 0.0, end, &tangent);
@@ -80,7 +81,7 @@ TEST(HardCases, ShearAtZeroConfinementOpensThePoint)
   EXPECT_EQ(end.stress, Vector6::Zero());
   EXPECT_TRUE(tangent.allFinite());
   // The same shear under confinement is carried, not opened.
-  const ChangHicherState confined = law.initial_state(isotropic(100e3), seed.e0);
+  const ChangHicherPointState confined = law.initial_state(isotropic(100e3), seed.e0);
   const IntegrationReport carried =
     law.integrate_substepped(confined, (Vector6() << 1e-5, -1e-5, 0, 2e-5, 0, 0).finished(), 0.0, end, &tangent);
   ASSERT_EQ(carried.status, IntegrationStatus::ok);
@@ -90,9 +91,9 @@ TEST(HardCases, ShearAtZeroConfinementOpensThePoint)
 
 TEST(HardCases, GravityStartsFromZeroStress)
 {
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = law.initial_state(Vector6::Zero(), seed.e0);
-  ChangHicherState end;
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = law.initial_state(Vector6::Zero(), seed.e0);
+  ChangHicherPointState end;
   Matrix6 tangent;
   // One-dimensional compression from nothing, as the first gravity increment of an FE run.
   ASSERT_EQ(law.integrate_substepped(start, (Vector6() << 1e-5, 0, 0, 0, 0, 0).finished(), 0.0, end, &tangent).status,
@@ -106,9 +107,9 @@ TEST(HardCases, ShearBeyondTheAsymptoteIsRefusedNotReturned)
 {
   // A shear strain so large that, at constant volume and p' ~ 1 kPa, no admissible stress
   // exists within the sub-step budget: either an admissible state or a refusal.
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = law.initial_state(isotropic(1e3), seed.e0);
-  ChangHicherState end;
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = law.initial_state(isotropic(1e3), seed.e0);
+  ChangHicherPointState end;
   IntegrationOptions options;
   options.max_substeps = 50;
   const IntegrationReport report =
@@ -121,10 +122,10 @@ TEST(HardCases, ShearBeyondTheAsymptoteIsRefusedNotReturned)
 
 TEST(HardCases, HundredTimesTheUsualIncrementSubsteps)
 {
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = loaded_to(law, 0.5);
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = loaded_to(law, 0.5);
   const Vector6 usual = (Vector6() << 5e-4, -5e-5, -5e-5, 0, 0, 0).finished();
-  ChangHicherState big, fine = start, next;
+  ChangHicherPointState big, fine = start, next;
   const IntegrationReport report = law.integrate_substepped(start, 100 * usual, 0.0, big, nullptr);
   ASSERT_EQ(report.status, IntegrationStatus::ok);
   EXPECT_GT(report.substeps, 1);
@@ -142,8 +143,8 @@ TEST(HardCases, HundredTimesTheUsualIncrementSubsteps)
 
 TEST(HardCases, UnloadingIsElasticAndReloadingRejoinsTheCurve)
 {
-  const ChangHicherLaw law(seed);
-  const ChangHicherState loaded = loaded_to(law, 0.7);
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState loaded = loaded_to(law, 0.7);
   // Unloading the axial stress: the planes' sliding must not change.
   MaterialPoint point(law, loaded);
   ControlledStep down;
@@ -169,9 +170,9 @@ TEST(HardCases, UnloadingIsElasticAndReloadingRejoinsTheCurve)
 
 TEST(HardCases, OnePercentErosionJumpInOneStep)
 {
-  const ChangHicherLaw law(seed);
-  const ChangHicherState start = loaded_to(law, 0.57);
-  ChangHicherState jump;
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState start = loaded_to(law, 0.57);
+  ChangHicherPointState jump;
   ASSERT_EQ(law.integrate_substepped(start, Vector6::Zero(), 0.01, jump, nullptr).status, IntegrationStatus::ok);
   expect_admissible(law, jump);
   // The void ratio carries exactly the extracted volume at constant volume (Eq. 19).
@@ -184,7 +185,7 @@ TEST(HardCases, ErosionNearFailureAboveTheCriticalStateRatio)
 {
   // η = 0.86 fails near fe ≈ 3 %: stepping right up to it in 0.1 % steps at constant stress
   // either reaches equilibrium or reports no equilibrium, and never returns a broken state.
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   MaterialPoint point(law, loaded_to(law, 0.86));
   const Vector6 stress = point.state().stress;
   bool failed = false;
@@ -209,10 +210,10 @@ TEST(HardCases, ErosionAtFixedStrainRelaxesAPointOnItsAsymptote)
   // a point of an FE mesh meets when its neighbours hold the strain. At zero strain the point
   // must relax (its stress falls), not refuse the step, and the relaxed state must be the one
   // that finer fe steps reach.
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   MaterialPoint point(law, loaded_to(law, 0.86));
   const Vector6 stress = point.state().stress;
-  ChangHicherState last = point.state();
+  ChangHicherPointState last = point.state();
   for (int i = 1; i <= 60; ++i)
   {
     ControlledStep step;
@@ -224,13 +225,13 @@ TEST(HardCases, ErosionAtFixedStrainRelaxesAPointOnItsAsymptote)
     last = point.state();
   }
   const double fe_end = last.eroded_fraction + 0.004;
-  ChangHicherState probe = last;
+  ChangHicherPointState probe = last;
   probe.void_ratio = (1 + last.void_ratio) * (1 - last.eroded_fraction) / (1 - fe_end) - 1;
   ASSERT_GT(law.max_mobilised_ratio(probe), 1.0);  // the start is inadmissible at the end's e
 
   // One step, no sub-steps: a sub-step would start where the asymptote has not yet fallen
   // below the plane, which an FE point this close to its asymptote does not find above 1/4096.
-  ChangHicherState one_step, fine = last, next;
+  ChangHicherPointState one_step, fine = last, next;
   IntegrationOptions coarse;
   coarse.tolerance = 1e-4;  // the FE scenes' (dike_fill.json): the step's error is 3e-5
   const IntegrationReport report = law.integrate(last, Vector6::Zero(), fe_end, one_step, nullptr, coarse);
@@ -261,11 +262,11 @@ TEST(HardCases, AToePointAtNeutralLoadingSubstepsWithoutCyclingItsLocalNewton)
   // 10 and 30 parts at tolerance 1e-8), the planes near neutral loading switching on one
   // partition and not on another.
   const MaterialCard card = read_card(SUFFUSION_SOURCE_DIR "/material/cards/dike_fill.json");
-  const ChangHicherLaw law(std::get<ChangHicherParameters>(card.parameters));
+  const ChangHicherIntegrator law(card.parameters_as<ChangHicherParameters>());
   std::ifstream in(SUFFUSION_SOURCE_DIR "/tests/material/data/dike_toe_point.json");
   ASSERT_TRUE(in.good());
   const nlohmann::json point = nlohmann::json::parse(in);
-  ChangHicherState start;
+  ChangHicherPointState start;
   const auto read = [&](const char *key, double *out, std::size_t n) {
     ASSERT_EQ(point[key].size(), n) << key;
     for (std::size_t i = 0; i < n; ++i)
@@ -288,7 +289,7 @@ TEST(HardCases, AToePointAtNeutralLoadingSubstepsWithoutCyclingItsLocalNewton)
   const double fe_end = point["eroded_fraction_end"].get<double>();
   ASSERT_GT(law.max_mobilised_ratio(start), 0.98);
 
-  ChangHicherState end;
+  ChangHicherPointState end;
   Matrix6 tangent;
   const IntegrationReport report = law.integrate_substepped(start, increment, fe_end, end, &tangent, IntegrationOptions{});
   ASSERT_EQ(report.status, IntegrationStatus::ok);
@@ -299,7 +300,7 @@ TEST(HardCases, AToePointAtNeutralLoadingSubstepsWithoutCyclingItsLocalNewton)
   EXPECT_LT(static_cast<double>(report.newton_iterations) / report.substeps, 20.0);
 
   IntegrationOptions finite_element;
-  finite_element.max_substeps = 4096;  // ChangHicherMaterial's
+  finite_element.max_substeps = 4096;  // ChangHicherLaw's
   const IntegrationReport refused = law.integrate_substepped(start, increment, fe_end, end, &tangent, finite_element);
   EXPECT_EQ(refused.status, IntegrationStatus::failed);
   EXPECT_LT(refused.newton_iterations, 250);
@@ -307,7 +308,7 @@ TEST(HardCases, AToePointAtNeutralLoadingSubstepsWithoutCyclingItsLocalNewton)
 
 TEST(HardCases, UndrainedLoadingIsIsochoric)
 {
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   LoadTestOptions options;
   options.axial_strain = 0.05;
   const LoadTestResult result = run_load_test(law, "undrained-triaxial", options);
@@ -323,14 +324,14 @@ TEST(HardCases, UndrainedLoadingIsIsochoric)
 
 TEST(HardCases, TwoThousandRandomStrainPathsWithoutNaNOrSilentFailure)
 {
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   std::mt19937_64 random(20261213);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   int refused = 0, opened = 0, accepted = 0;
   for (int path = 0; path < 2000; ++path)
   {
-    ChangHicherState state = law.initial_state(isotropic(20e3 + 180e3 * uniform(random)), seed.e0), next;
+    ChangHicherPointState state = law.initial_state(isotropic(20e3 + 180e3 * uniform(random)), seed.e0), next;
     for (int step = 0; step < 10; ++step)
     {
       // Mostly compressive increments of random direction and size (1e-6 to 1e-3).
@@ -366,10 +367,10 @@ TEST(Integration, ManyPointsOnManyThreadsGiveTheSerialResults)
 {
   // One const law shared by threads, one state per point: the FE use. Results must not depend on
   // which thread integrates which point.
-  const ChangHicherLaw law(seed);
+  const ChangHicherIntegrator law(seed);
   constexpr int points = 64;
   auto run_point = [&](int point) {
-    ChangHicherState state = law.initial_state(isotropic(50e3 + 2e3 * point), seed.e0), next;
+    ChangHicherPointState state = law.initial_state(isotropic(50e3 + 2e3 * point), seed.e0), next;
     const Vector6 increment = (Vector6() << 2e-4, -4e-5, -6e-5, 1e-5 * (point % 5), 0, 0).finished();
     for (int step = 0; step < 20; ++step)
     {
@@ -399,13 +400,13 @@ TEST(Integration, TheStoredTangentOnlyPredicts)
   // change the end state only within the Newton tolerance, whatever it is: the tangent of the
   // last step, none (a virgin state), a stiff one whose prediction is inadmissible (every plane
   // beyond its asymptote) or one that points the wrong way.
-  const ChangHicherLaw law(seed);
-  const ChangHicherState loaded = loaded_to(law, 0.7);
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState loaded = loaded_to(law, 0.7);
   ASSERT_FALSE(loaded.tangent.isZero(0));
   // Generic, with every shear: along a zero shear the planes that carry none switch on, the
   // tangent is one-sided there and which side Newton lands on depends on where it started.
   const Vector6 increment = (Vector6() << 1e-5, -3e-6, -4e-6, 1.5e-6, -1e-6, 0.5e-6).finished();
-  ChangHicherState reference_start = loaded, reference;
+  ChangHicherPointState reference_start = loaded, reference;
   reference_start.tangent.setZero();
   Matrix6 reference_tangent;
   ASSERT_EQ(law.integrate(reference_start, increment, 0.0, reference, &reference_tangent).status, IntegrationStatus::ok);
@@ -414,7 +415,7 @@ TEST(Integration, TheStoredTangentOnlyPredicts)
   const Matrix6 elastic = law.elastic_tangent(loaded.stress, loaded.void_ratio);
   for (const Matrix6 &predictor : {loaded.tangent, Matrix6(100 * elastic), Matrix6(-elastic)})
   {
-    ChangHicherState start = loaded, end;
+    ChangHicherPointState start = loaded, end;
     start.tangent = predictor;
     Matrix6 tangent;
     ASSERT_EQ(law.integrate(start, increment, 0.0, end, &tangent).status, IntegrationStatus::ok);
@@ -437,14 +438,14 @@ TEST(Integration, TheErrorCoefficientPicksTheSubStepsOfALargeIncrement)
   // The state carries the last step's error over |Δε|³; an increment whose predicted error
   // exceeds the tolerance starts sub-stepping without a whole step that would be rejected. The
   // end is the same within the tolerance; a wrong coefficient costs sub-steps, not accuracy.
-  const ChangHicherLaw law(seed);
-  const ChangHicherState loaded = loaded_to(law, 0.7);
+  const ChangHicherIntegrator law(seed);
+  const ChangHicherPointState loaded = loaded_to(law, 0.7);
   ASSERT_GT(loaded.error_coefficient, 0);
   const Vector6 increment = (Vector6() << 1e-4, -2e-5, -3e-5, 1e-5, 0, 0).finished();
-  ChangHicherState unknown = loaded, wrong = loaded;
+  ChangHicherPointState unknown = loaded, wrong = loaded;
   unknown.error_coefficient = 0;
   wrong.error_coefficient = 1e30;
-  ChangHicherState predicted_end, unknown_end, wrong_end;
+  ChangHicherPointState predicted_end, unknown_end, wrong_end;
   const IntegrationReport predicted = law.integrate_substepped(loaded, increment, 0.0, predicted_end, nullptr);
   const IntegrationReport without = law.integrate_substepped(unknown, increment, 0.0, unknown_end, nullptr);
   const IntegrationReport overcautious = law.integrate_substepped(wrong, increment, 0.0, wrong_end, nullptr);

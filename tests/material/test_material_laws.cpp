@@ -1,10 +1,10 @@
 // The law-agnostic interface (law.hpp): make_law for every shipped card, the batch report's
 // folding, the linear-elastic law, and the Chang–Hicher adapter, which must give exactly what
-// ChangHicherLaw::integrate_substepped gives.
+// ChangHicherIntegrator::integrate_substepped gives.
 
 #include "law_fixtures.hpp"
 
-#include "suffusion/material/chang_hicher_material.hpp"
+#include "suffusion/material/chang_hicher_law.hpp"
 #include "suffusion/material/law.hpp"
 #include "suffusion/material/linear_elastic.hpp"
 #include "suffusion/material/mohr_coulomb.hpp"
@@ -193,13 +193,13 @@ TEST(MaterialLaws, LinearElasticIsHookesLaw)
 TEST(MaterialLaws, ChangHicherThroughTheInterfaceEqualsTheLawItself)
 {
   const MaterialCard card = read_card(SUFFUSION_SOURCE_DIR "/material/cards/seed_table2.json");
-  const auto &parameters = std::get<ChangHicherParameters>(card.parameters);
+  const auto &parameters = card.parameters_as<ChangHicherParameters>();
   const auto material = make_law(card);
-  const ChangHicherLaw law(parameters);
+  const ChangHicherIntegrator law(parameters);
 
   auto state = material->create_state(isotropic(100e3));
   auto next = material->create_state(Vector6::Zero());
-  ChangHicherState direct = law.initial_state(isotropic(100e3), parameters.e0), direct_next;
+  ChangHicherPointState direct = law.initial_state(isotropic(100e3), parameters.e0), direct_next;
   EXPECT_EQ(state->void_ratio(), parameters.e0);
 
   // A drained-triaxial-like path into the plastic range, with erosion in the last steps.
@@ -219,7 +219,7 @@ TEST(MaterialLaws, ChangHicherThroughTheInterfaceEqualsTheLawItself)
     state->assign(*next);
     direct = direct_next;
   }
-  const auto &wrapped = dynamic_cast<const ChangHicherMaterialState &>(*state).point();
+  const auto &wrapped = dynamic_cast<const ChangHicherState &>(*state).point();
   EXPECT_EQ(wrapped.sliding, direct.sliding);
   EXPECT_EQ(wrapped.eroded_fraction, direct.eroded_fraction);
   EXPECT_EQ(material->elastic_tangent(*state), law.elastic_tangent(direct.stress, direct.void_ratio));
@@ -250,7 +250,7 @@ TEST(MaterialLaws, ChangHicherStrengthReductionDividesBothTangents)
 {
   const auto law = card_law("seed_table2.json");
   const auto reduced = law->with_strength_reduced(1.4);
-  const auto &p = dynamic_cast<const ChangHicherMaterial &>(*reduced).law().parameters();
+  const auto &p = dynamic_cast<const ChangHicherLaw &>(*reduced).integrator().parameters();
   EXPECT_NEAR(std::tan(p.phi_mu_deg * degree), std::tan(19 * degree) / 1.4, 1e-14);
   EXPECT_NEAR(std::tan(p.phi_0_deg * degree), std::tan(19 * degree) / 1.4, 1e-14);
   EXPECT_EQ(p.e0, 0.631);

@@ -6,9 +6,9 @@
 // the end states. A step either converges (then accept_step makes it the new start) or reports why
 // not, and the stage that asked for it cuts its step back: nothing here aborts a run.
 
-#include "fields.h"
-#include "material_bridge.h"
-#include "scene.h"
+#include "suffusion/fe/fields.hpp"
+#include "suffusion/fe/material_bridge.hpp"
+#include "suffusion/fe/scene.hpp"
 
 #include <deal.II/base/quadrature_lib.h>
 #include <deal.II/base/quadrature_point_data.h>
@@ -126,8 +126,8 @@ public:
   unsigned int newton_iterations_total() const { return newton_iterations_total_; }
   /// Krylov iterations summed over all solves (0 with the direct solver).
   unsigned int linear_iterations_total() const { return linear_iterations_total_; }
-  /// "direct" or "gmres-amg": the scene's choice, with "auto" resolved.
-  const std::string &linear_solver() const { return linear_solver_; }
+  /// Direct or GMRES-AMG: the scene's choice, with "auto" resolved.
+  LinearSolver linear_solver() const { return linear_solver_; }
   MPI_Comm communicator() const { return communicator_; }
 
   /// Assembles the residual (as the unbalanced force F_ext − F_int) at a displacement increment and,
@@ -189,7 +189,7 @@ private:
   std::vector<std::pair<unsigned int, dealii::types::global_dof_index>> monitor_dofs_;
   Timings timings_;
   unsigned int newton_iterations_total_ = 0, linear_iterations_total_ = 0;
-  std::string linear_solver_;
+  LinearSolver linear_solver_ = LinearSolver::direct;
   /// MUMPS through Amesos, kept across Newton iterations: the sparsity pattern never changes, so
   /// the analysis (ordering, symbolic factorisation) is done once and each solve refactors only.
   std::unique_ptr<Epetra_LinearProblem> linear_problem_;

@@ -3,7 +3,7 @@
 // fe(x, t). No flow and no transport are solved: both come from the scene, as expressions in
 // x, y (, z) and t read by deal.II's FunctionParser, or from a phreatic polyline and erosion zones.
 
-#include "scene.h"
+#include "suffusion/fe/scene.hpp"
 
 #include <deal.II/base/function_parser.h>
 #include <deal.II/base/point.h>

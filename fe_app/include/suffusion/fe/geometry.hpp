@@ -2,7 +2,7 @@
 // The mesh of a scene: read from gmsh (meshes/) or built as a box, with its material and boundary
 // ids; periodic faces identified; globally refined for convergence studies.
 
-#include "scene.h"
+#include "suffusion/fe/scene.hpp"
 
 #include <deal.II/distributed/tria.h>
 

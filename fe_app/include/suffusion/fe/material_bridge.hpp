@@ -7,7 +7,7 @@
 // The application never knows which law it drives: a material id maps to a MaterialLaw, and each
 // quadrature point keeps MaterialStates that only its law reads.
 
-#include "scene.h"
+#include "suffusion/fe/scene.hpp"
 
 #include <deal.II/base/symmetric_tensor.h>
 #include <deal.II/base/tensor.h>
@@ -17,6 +17,8 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 namespace suffusion::fe
 {
@@ -50,6 +52,8 @@ public:
   bool has(dealii::types::material_id id) const { return laws_.count(id) != 0; }
   /// Whether any law hardens towards an asymptote (see MaterialLaw::hardens_to_asymptote).
   bool any_hardens_to_asymptote() const;
+  /// The internal variables of all the laws (MaterialLaw::internal_variable_names), each once.
+  std::vector<std::string> internal_variable_names() const;
   /// "id: model" for the log.
   std::string description() const;
 

@@ -3,7 +3,7 @@
 // summary.json. Every file is written under a temporary name and renamed when complete, so that an
 // interrupted run never leaves a file that looks complete.
 
-#include "equilibrium.h"
+#include "suffusion/fe/equilibrium.hpp"
 
 #include "suffusion/tools/atomic_file.hpp"
 
@@ -19,7 +19,9 @@ using suffusion::tools::write_file_atomically;
 
 /// solution-NNNN.pvtu with one .vtu per rank: displacement, effective stress (tension positive, as
 /// in continuum mechanics), p' and q (compression positive, as in soil mechanics), q/p', the
-/// plastic measure, the void ratio, fe, u_w, the material id, the rank; and `mechanism` when given.
+/// plastic measure, the void ratio, fe, u_w, the material id, the rank, every law's internal
+/// variables by their names (cell averages; 0 in cells whose law has none of that name); and
+/// `mechanism` when given.
 /// Returns the .pvtu's name.
 template <int dim>
 std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &directory, unsigned int counter,

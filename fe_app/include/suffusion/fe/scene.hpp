@@ -22,9 +22,30 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/// The choices of the scene's selection entries, read once from their names.
+enum class MeshSource
+{
+  gmsh,  ///< a gmsh .msh file
+  box    ///< deal.II's subdivided box
+};
+enum class ReductionPath
+{
+  automatic,  ///< "auto": rebuilt when a law hardens to an asymptote, continued otherwise
+  continued,  ///< F ramps from the current state
+  rebuilt     ///< each trial from the initial state through gravity and the erosion history
+};
+enum class LinearSolver
+{
+  automatic,  ///< "auto": direct in 2D, gmres-amg in 3D
+  direct,     ///< MUMPS through Trilinos Amesos
+  gmres_amg   ///< "gmres-amg": GMRES with ML algebraic multigrid
+};
+/// The entry's spelling of a choice ("gmres-amg", "auto", ...).
+const char *to_string(LinearSolver solver);
+
 struct GeometryParameters
 {
-  std::string source;  ///< "gmsh" or "box"
+  MeshSource source = MeshSource::gmsh;
   std::string mesh_file;  ///< resolved path (gmsh)
   std::vector<double> box_size;  ///< box: extent in x, y (, z) [m]
   std::vector<unsigned int> box_cells;  ///< box: cells per direction
@@ -120,9 +141,7 @@ struct StrengthReductionParameters
   /// A trial fails when the monitor moves by more than this multiple of its displacement under
   /// gravity: the mechanism has formed even if Newton still converges.
   double runaway_ratio = 100;
-  /// "auto", "continued" (F ramps from the current state) or "rebuilt" (each trial from the
-  /// initial state through gravity and the erosion history with the reduced law).
-  std::string path = "auto";
+  ReductionPath path = ReductionPath::automatic;
   /// A rebuilt trial's steps stop at the first step over 2^this.
   unsigned int rebuilt_trial_halvings = 4;
   /// A rebuilt trial at an F tried for an earlier time goes on from that trial (TrialHistory).
@@ -141,7 +160,7 @@ struct SolverParameters
   /// residual so far (0: only the iteration ceiling stops it).
   unsigned int stall_iterations = 0;
   double minimum_step_fraction = 1e-3;  ///< of the stage's first step
-  std::string linear_solver = "auto";   ///< "direct", "gmres-amg" or "auto"
+  LinearSolver linear_solver = LinearSolver::automatic;
   unsigned int direct_solver_ranks = 0; ///< MUMPS runs on this many ranks (0: all)
 
   static void declare(ParameterHandler &prm);

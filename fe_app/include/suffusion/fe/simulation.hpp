@@ -1,7 +1,7 @@
 #pragma once
 // One run of a scene from top to bottom: mesh, materials, equilibrium, the stages, the outputs.
 
-#include "scene.h"
+#include "suffusion/fe/scene.hpp"
 
 #include <deal.II/base/mpi.h>
 

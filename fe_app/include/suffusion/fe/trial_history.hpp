@@ -8,7 +8,7 @@
 // from the initial state, for the cost of the new part of the history only. How far each trial
 // got also tells a failure that a weaker dike (a larger F) outlasted: Newton's reach, not margin.
 
-#include "equilibrium.h"
+#include "suffusion/fe/equilibrium.hpp"
 
 #include <cmath>
 #include <optional>

@@ -1,72 +1,33 @@
 #pragma once
 // Material cards: JSON files that name a model and give its parameters (SI units, angles in
-// degrees). Parsing checks every key: unknown, missing, mistyped and out-of-range values are
-// rejected with a CardError whose message names the file and the key.
+// degrees). Each law declares its keys once (law_registry.hpp); parsing checks every key against
+// them: unknown, missing, mistyped and out-of-range values are rejected with a CardError whose
+// message names the file and the key.
+
+#include "suffusion/material/card_schema.hpp"
 
 #include <nlohmann/json_fwd.hpp>
 
-#include <cmath>
-#include <stdexcept>
+#include <any>
 #include <string>
-#include <variant>
 
 namespace suffusion::material
 {
-/// The erosion-aware Chang–Hicher law (shared/docs/MODEL.md). Defaults are the seed's Table 2.
-struct ChangHicherParameters
-{
-  std::string planes = "bazant-oh-37";  ///< contact-plane integration rule
-  double e0 = 0.631;                    ///< void ratio at which contact_density is given
-  double contact_density = 3.14;        ///< N l³ / V at e0
-  double branch_length = 1e-3;          ///< l = mean particle diameter [m]
-  /// "linear" (the seed's DEM contacts) or "hertz-mindlin": k = k0 (f_n / (G_g l²))^n, with the
-  /// stiffness held at its value for the contact force of an isotropic p_floor below that force.
-  std::string contact_elasticity = "linear";
-  double kn_over_d = 250e6;             ///< normal contact stiffness (k_n0 for Hertz–Mindlin) per unit diameter [Pa]
-  double kt_over_kn = 0.5;              ///< tangential / normal contact stiffness
-  /// Plastic hardening stiffness k_p / k_n, a constant: with Hertz–Mindlin contacts it is relative
-  /// to k_n0, the stiffness at f_n = G_g l², so it is then typically much below 1.
-  double kp_over_kn = 1.0;
-  double grain_shear_modulus = 0;       ///< G_g [Pa], Hertz–Mindlin only (required there)
-  double hertz_exponent = 1.0 / 3.0;    ///< n, Hertz–Mindlin only (1/3: Hertz's sphere contact)
-  double e_ref = 0.78;                  ///< critical state line: void ratio at p_ref
-  double p_ref = 1e4;                   ///< critical state line: reference mean stress [Pa]
-  double lambda = 0.05;                 ///< critical state line slope (log10)
-  double phi_mu_deg = 19.0;             ///< inter-particle friction angle Φ_μ
-  double phi_0_deg = 19.0;              ///< dilatancy angle Φ_0
-  double m = 3.0;                       ///< interlocking exponent
-  /// Floor on p' in the critical state line: below it e_c is held at e_c(p_floor), so that the
-  /// surface of a slope (p' → 0) keeps a finite interlocking instead of log(0).
-  double p_floor = 100.0;
-  /// Relative stress error per step that the integrator accepts before it asks for sub-steps.
-  double tolerance = 1e-6;
-};
-
-struct MohrCoulombParameters
-{
-  double young = 0, poisson = 0, cohesion = 0, phi_deg = 0, psi_deg = 0;
-  /// Tensile strength [Pa]: the most tensile principal stress is limited to it (a Rankine surface
-  /// with the Mohr–Coulomb one). Optional; infinite (the card key absent) means no cut-off.
-  double tension_cutoff = HUGE_VAL;
-};
-
-struct LinearElasticParameters
-{
-  double young = 0, poisson = 0;
-};
-
 struct MaterialCard
 {
-  std::string model;   ///< "chang-hicher", "mohr-coulomb", "linear-elastic"
+  std::string model;   ///< a registered model name: "chang-hicher", "mohr-coulomb", "linear-elastic"
   std::string source;  ///< the file it came from, for messages
-  std::variant<ChangHicherParameters, MohrCoulombParameters, LinearElasticParameters> parameters;
-};
+  std::any parameters;  ///< the law's parameter struct (ChangHicherParameters, ...)
 
-/// A bad card: the message names the file, the key and the reason.
-class CardError : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
+  /// The parameters as the struct of the law the caller expects; CardError naming the model when
+  /// the card is of another law.
+  template <class Parameters>
+  const Parameters &parameters_as() const
+  {
+    if (const Parameters *parameters = std::any_cast<Parameters>(&this->parameters))
+      return *parameters;
+    throw CardError(source + ": key 'model': a card of another model was expected, got '" + model + "'");
+  }
 };
 
 /// Reads and validates a card file. Throws CardError.
@@ -75,6 +36,6 @@ MaterialCard read_card(const std::string &path);
 /// Validates a parsed JSON card; `source` names it in messages. Throws CardError.
 MaterialCard parse_card(const nlohmann::json &json, const std::string &source);
 
-/// The card as JSON (all keys, including the defaulted ones), for summaries and round trips.
-nlohmann::json to_json(const ChangHicherParameters &parameters);
+/// The card as JSON (every key, the defaulted ones included), for summaries and round trips.
+nlohmann::json to_json(const MaterialCard &card);
 }  // namespace suffusion::material

@@ -1,5 +1,6 @@
 #pragma once
-// The erosion-aware Chang–Hicher micromechanical law (shared/docs/MODEL.md; seed paper §3).
+// The integrator of the erosion-aware Chang–Hicher micromechanical law at one material point
+// (material/docs/model.md; seed paper §3). ChangHicherLaw puts it behind the MaterialLaw interface.
 //
 // The packing is a set of contact planes. Under the static hypothesis the local forces are an
 // explicit function of the stress, f^α = σ A⁻¹ n^α / ((N/V) l), and the strain is the average of
@@ -7,13 +8,13 @@
 // hyperbolic hardening of its friction ratio, a stress–dilatancy rule and an interlocking friction
 // that depends on the void ratio through the critical state line. Erosion enters only through e.
 //
-// Integration: implicit in the stress (see material/README.md). Within a strain-driven step the end
+// Integration: implicit in the stress (material/docs/design.md). Within a strain-driven step the end
 // void ratio is known from the strain, so every local quantity is a closed-form function of the
 // trial stress; a Newton iteration on σ solves ε(σ) = Δε, and the inverse of its Jacobian gives the
 // consistent tangent. The object is immutable after construction: one law serves all points and
-// threads; all per-point data live in ChangHicherState.
+// threads; all per-point data live in ChangHicherPointState.
 
-#include "suffusion/material/card.hpp"
+#include "suffusion/material/chang_hicher_parameters.hpp"
 #include "suffusion/material/integration_status.hpp"
 #include "suffusion/material/plane_rule.hpp"
 #include "suffusion/material/voigt.hpp"
@@ -31,7 +32,7 @@ namespace suffusion::material
 constexpr int max_planes = 37;
 
 /// Everything that one material point carries from step to step.
-struct ChangHicherState
+struct ChangHicherPointState
 {
   Vector6 stress = Vector6::Zero();  ///< effective stress [Pa], compression positive
   double void_ratio = 0;             ///< e
@@ -58,22 +59,22 @@ struct IntegrationOptions
   int max_substeps = 100000;   ///< for integrate_substepped: the smallest sub-step is 1/max_substeps
 };
 
-class ChangHicherLaw
+class ChangHicherIntegrator
 {
 public:
-  explicit ChangHicherLaw(const ChangHicherParameters &parameters);
+  explicit ChangHicherIntegrator(const ChangHicherParameters &parameters);
 
   const ChangHicherParameters &parameters() const { return parameters_; }
   int n_planes() const { return plane_count_; }
 
   /// A virgin state at the given stress and void ratio (no sliding history).
-  ChangHicherState initial_state(const Vector6 &stress, double void_ratio) const;
+  ChangHicherPointState initial_state(const Vector6 &stress, double void_ratio) const;
 
   /// One implicit step. On ok, `end` holds the state after the increment and, if requested,
   /// `tangent` the consistent tangent dσ/dε (engineering shears). Otherwise `end` is untouched.
   /// No allocation, no exceptions; safe to call from many threads at once.
-  IntegrationReport integrate(const ChangHicherState &start, const Vector6 &strain_increment,
-                              double eroded_fraction_end, ChangHicherState &end, Matrix6 *tangent,
+  IntegrationReport integrate(const ChangHicherPointState &start, const Vector6 &strain_increment,
+                              double eroded_fraction_end, ChangHicherPointState &end, Matrix6 *tangent,
                               const IntegrationOptions &options = {}) const;
 
   /// The same increment, split into error-controlled sub-steps where one step would exceed the
@@ -81,24 +82,27 @@ public:
   /// tolerance bounds the error of the whole increment. The tangent is the consistent one of the
   /// whole increment, the chain rule through its sub-steps (at their sizes). Reports failed when
   /// the sub-step would have to fall below 1/max_substeps.
-  IntegrationReport integrate_substepped(const ChangHicherState &start,
+  IntegrationReport integrate_substepped(const ChangHicherPointState &start,
                                          const Vector6 &strain_increment,
-                                         double eroded_fraction_end, ChangHicherState &end,
+                                         double eroded_fraction_end, ChangHicherPointState &end,
                                          Matrix6 *tangent,
                                          const IntegrationOptions &options = {}) const;
 
-  /// Plain forward Euler on the continuum tangent with `substeps` equal sub-steps and no error
-  /// control: the baseline of the speed/error benchmark, not for production use.
-  IntegrationReport integrate_forward_euler(const ChangHicherState &start,
-                                            const Vector6 &strain_increment,
-                                            double eroded_fraction_end, int substeps,
-                                            ChangHicherState &end) const;
+  /// The continuum tangent dσ/dε at a state (the planes on their hardening curves taken as
+  /// loading), for explicit schemes such as the benchmark's forward-Euler baseline; false where
+  /// the state is outside the admissible set.
+  bool continuum_tangent(const ChangHicherPointState &state, Matrix6 &tangent) const;
+  /// The state after a strain increment whose end stress is given (the per-plane sliding and
+  /// plastic displacements follow the stress); the tangent and error coefficient are not
+  /// computed (zero). False where the stress is outside the step's admissible set.
+  bool state_at_stress(const ChangHicherPointState &start, const Vector6 &strain_increment,
+                       double eroded_fraction_end, const Vector6 &stress, ChangHicherPointState &end) const;
 
   /// Mobilised quantities of a state, for output: tan Φ_p, the critical void ratio and the largest
   /// ratio r/tan Φ_p over the planes (1 means a plane at its asymptote).
   double interlocking_friction(double void_ratio, double mean_stress) const;
   double critical_void_ratio(double mean_stress) const;
-  double max_mobilised_ratio(const ChangHicherState &state) const;
+  double max_mobilised_ratio(const ChangHicherPointState &state) const;
 
   /// The elastic tangent at a stress and void ratio (with linear contacts it does not depend on
   /// the stress; with Hertz–Mindlin contacts it stiffens with the contact forces).
@@ -150,7 +154,7 @@ private:
   struct StepContext;
   struct Evaluation;
   /// What a step needs of its start state, computed once per step.
-  void prepare_step(const ChangHicherState &start, const Vector6 &strain_increment,
+  void prepare_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
                     double void_ratio_end, StepContext &step) const;
   /// Residual (and Jacobian) of the step equations at a trial stress; false if inadmissible.
   /// The Jacobian is skipped when the residual norm is not below `residual_bound`.
@@ -178,7 +182,7 @@ private:
   /// rises) or a strength reduction lowered tan Φ_p below the ratio of a plane that sat near its
   /// asymptote. The start's deviator scaled down at its mean stress until the most loaded plane
   /// has the start's mobilisation under the end's tan Φ_p; false if the start is admissible.
-  bool relaxed_start(const ChangHicherState &start, double void_ratio_end, Vector6 &stress) const;
+  bool relaxed_start(const ChangHicherPointState &start, double void_ratio_end, Vector6 &stress) const;
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;
@@ -204,8 +208,8 @@ private:
   };
   /// One implicit step (integrate), with the chain carried on when one is given and a tangent
   /// is asked for.
-  IntegrationReport integrate_step(const ChangHicherState &start, const Vector6 &strain_increment,
-                                   double eroded_fraction_end, ChangHicherState &end, Matrix6 *tangent,
+  IntegrationReport integrate_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
+                                   double eroded_fraction_end, ChangHicherPointState &end, Matrix6 *tangent,
                                    const IntegrationOptions &options, const SubstepChain *chain) const;
   /// The end's sensitivity of a converged step: the step equations R(σ, e; σ_n, Δ^p_n, e_n,
   /// fraction Δε) = 0 differentiated in every argument, with J = ∂R/∂σ factored in `lu`.

@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace suffusion::material
 {
@@ -94,6 +95,12 @@ public:
   /// for one quadrature point (0: negligible). A parallel code balances its partition by it: the
   /// cells of an expensive law must not all land on one rank.
   virtual double relative_update_cost() const { return 0.0; }
+
+  /// The names of the law's internal variables (MGIS): scalars per point that a caller writes
+  /// to its output without knowing what they mean (snake_case, as VTU field names).
+  virtual std::vector<std::string> internal_variable_names() const { return {}; }
+  /// Their values at a state of this law, in the order of the names, into `values`.
+  virtual void internal_variables(const MaterialState & /*state*/, double * /*values*/) const {}
 };
 
 /// The law a card describes. Throws CardError if its parameters cannot make one.

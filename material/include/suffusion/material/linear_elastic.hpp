@@ -2,11 +2,16 @@
 // Isotropic linear elasticity behind the MaterialLaw interface: the elastic validation cases
 // (the gravity column) and the elastic part of the Mohr–Coulomb law.
 
-#include "suffusion/material/card.hpp"
+#include "suffusion/material/card_schema.hpp"
 #include "suffusion/material/law_base.hpp"
 
 namespace suffusion::material
 {
+struct LinearElasticParameters
+{
+  double young = 0, poisson = 0;
+};
+
 /// The isotropic stiffness (Voigt, engineering shears) of Young's modulus E and Poisson's ratio ν.
 /// Throws std::invalid_argument unless E > 0 and −1 < ν < 0.5.
 Matrix6 isotropic_elastic_tangent(double young, double poisson);
@@ -26,6 +31,10 @@ private:
 class LinearElasticLaw final : public MaterialLaw
 {
 public:
+  using Parameters = LinearElasticParameters;
+  /// The card's keys (law_registry.hpp).
+  static const CardSchema<Parameters> &card_schema();
+
   /// Throws std::invalid_argument for elastic constants out of range.
   explicit LinearElasticLaw(const LinearElasticParameters &parameters);
   const LinearElasticParameters &parameters() const { return parameters_; }

@@ -11,13 +11,22 @@
 // one transformed back with the eigenprojections and the spin terms. The book is tension
 // positive, the library compression positive: MohrCoulombLaw::integrate_point converts, once.
 
-#include "suffusion/material/card.hpp"
+#include "suffusion/material/card_schema.hpp"
 #include "suffusion/material/law_base.hpp"
 
 #include <array>
+#include <cmath>
 
 namespace suffusion::material
 {
+struct MohrCoulombParameters
+{
+  double young = 0, poisson = 0, cohesion = 0, phi_deg = 0, psi_deg = 0;
+  /// Tensile strength [Pa]: the most tensile principal stress is limited to it (a Rankine surface
+  /// with the Mohr–Coulomb one). Optional; infinite (the card key absent) means no cut-off.
+  double tension_cutoff = HUGE_VAL;
+};
+
 /// Which return produced a state (elastic in a virgin state).
 enum class MohrCoulombReturn
 {
@@ -38,17 +47,25 @@ public:
   double plastic_measure() const override { return equivalent_plastic_strain_; }
   /// The return of the step that ended here.
   MohrCoulombReturn last_return() const { return last_return_; }
+  /// √(2/3 Δε^p : Δε^p) of the step that ended here: the plastic multiplier's increment in
+  /// strain units, zero where the step was elastic.
+  double plastic_strain_increment() const { return plastic_strain_increment_; }
 
 private:
   friend class MohrCoulombLaw;
   Vector6 stress_;
   double equivalent_plastic_strain_ = 0;
+  double plastic_strain_increment_ = 0;
   MohrCoulombReturn last_return_ = MohrCoulombReturn::elastic;
 };
 
 class MohrCoulombLaw final : public MaterialLaw
 {
 public:
+  using Parameters = MohrCoulombParameters;
+  /// The card's keys (law_registry.hpp).
+  static const CardSchema<Parameters> &card_schema();
+
   /// Throws std::invalid_argument for parameters outside the card's ranges.
   explicit MohrCoulombLaw(const MohrCoulombParameters &parameters);
   const MohrCoulombParameters &parameters() const { return parameters_; }
@@ -66,6 +83,10 @@ public:
   /// c/F, φ_r = atan(tan φ / F), ψ_r = min(atan(tan ψ / F), φ_r); the tension cut-off is kept
   /// (the apex c cot φ does not move under this reduction).
   std::unique_ptr<MaterialLaw> with_strength_reduced(double factor) const override;
+  /// The equivalent plastic strain, its increment in the last step, and that step's return
+  /// (0 elastic, 1 main plane, 2 right edge, 3 left edge, 4 apex, 5 tension cut-off).
+  std::vector<std::string> internal_variable_names() const override;
+  void internal_variables(const MaterialState &state, double *values) const override;
 
   /// One point of integrate: always ok for finite input (the return is exact), failed on a
   /// non-finite start or increment (end untouched).
