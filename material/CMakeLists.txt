@@ -13,21 +13,13 @@ target_include_directories(suffusion_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 # The erosion-aware Chang–Hicher law and the laws behind the MaterialLaw interface (linear
 # elastic, Mohr–Coulomb), their cards and their registry: Eigen and nlohmann-json only, no deal.II.
 add_library(suffusion_material
-  src/voigt.cpp
-  src/plane_rule.cpp
-  src/card.cpp
-  src/law.cpp
-  src/law_registry.cpp
-  src/linear_elastic.cpp
-  src/mohr_coulomb.cpp
-  src/chang_hicher/integrator.cpp
-  src/chang_hicher/contact_elasticity.cpp
-  src/chang_hicher/critical_state.cpp
-  src/chang_hicher/step_equations.cpp
-  src/chang_hicher/implicit_step.cpp
-  src/chang_hicher/substepping.cpp
-  src/chang_hicher/chang_hicher_law.cpp
-)
+  src/voigt.cpp src/plane_rule.cpp src/card.cpp src/law.cpp src/law_registry.cpp
+  src/linear_elastic.cpp src/mohr_coulomb.cpp)
+# The Chang–Hicher law by concern: its packing and static hypothesis, contact elasticity, critical
+# state, step equations, one implicit step, sub-stepping, and the law behind the interface.
+foreach(part integrator contact_elasticity critical_state step_equations implicit_step substepping chang_hicher_law)
+  target_sources(suffusion_material PRIVATE src/chang_hicher/${part}.cpp)
+endforeach()
 add_library(suffusion::material ALIAS suffusion_material)
 target_include_directories(suffusion_material PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(suffusion_material PUBLIC Eigen3::Eigen suffusion::tools nlohmann_json::nlohmann_json)
