@@ -16,6 +16,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -52,7 +53,9 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
   const MaterialSet &materials = equilibrium.materials();
   const std::vector<std::string> variable_names = materials.internal_variable_names();
   std::vector<dealii::Vector<double>> variables(variable_names.size(), dealii::Vector<double>(n_cells));
-  std::vector<double> point_values;
+  // Which output field each of a cell's law's variables goes to, looked up once per law.
+  std::map<const material::MaterialLaw *, std::vector<std::size_t>> fields_of_law;
+  std::vector<double> point_values, sums;
   const double this_rank = dealii::Utilities::MPI::this_mpi_process(communicator);
   for (const auto &cell : dof_handler.active_cell_iterators())
     if (cell->is_locally_owned())
@@ -83,20 +86,22 @@ std::string write_solution(Equilibrium<dim> &equilibrium, const std::string &dir
       material_id[index] = cell->material_id();
       rank[index] = this_rank;
       const material::MaterialLaw &law = materials.law(cell->material_id());
-      const std::vector<std::string> names = law.internal_variable_names();
-      point_values.resize(names.size());
-      std::vector<double> sums(names.size(), 0.0);
+      auto [entry, added] = fields_of_law.try_emplace(&law);
+      if (added)
+        for (const std::string &name : law.internal_variable_names())
+          entry->second.push_back(std::find(variable_names.begin(), variable_names.end(), name) -
+                                  variable_names.begin());
+      const std::vector<std::size_t> &fields = entry->second;
+      point_values.resize(fields.size());
+      sums.assign(fields.size(), 0.0);
       for (const auto &point : data)
       {
         law.internal_variables(*point->converged, point_values.data());
-        for (std::size_t v = 0; v < names.size(); ++v)
+        for (std::size_t v = 0; v < fields.size(); ++v)
           sums[v] += point_values[v];
       }
-      for (std::size_t v = 0; v < names.size(); ++v)
-      {
-        const auto field = std::find(variable_names.begin(), variable_names.end(), names[v]) - variable_names.begin();
-        variables[field][index] = sums[v] / data.size();
-      }
+      for (std::size_t v = 0; v < fields.size(); ++v)
+        variables[fields[v]][index] = sums[v] / data.size();
     }
 
   dealii::DataOut<dim> data_out;
