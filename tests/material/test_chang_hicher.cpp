@@ -186,3 +186,42 @@ TEST(ChangHicher, RotatedLoadingGivesTheRotatedResponse)
   EXPECT_LT(relative, 2e-2);  // the rule's own directional error, measured ~1e-3
   EXPECT_GT(relative, 0.0);
 }
+
+TEST(ChangHicher, ReducedStrengthRelaxesAStateReachedAtFullStrength)
+{
+  // A strength reduction from the current state (the limit-point continuation) integrates from a
+  // state the full-strength law reached near its asymptotes: a plane mobilised beyond the reduced
+  // tan Φ_p. The frictions move to the reduced ones over the sub-steps, as fe does under erosion.
+  ChangHicherParameters parameters = seed;
+  const ChangHicherIntegrator full(parameters);
+  ChangHicherPointState state = full.initial_state(isotropic(20e3), seed.e0), next;
+  const Vector6 shear = (Vector6() << 2e-5, -2e-5, 0, 0, 0, 0).finished();
+  for (int step = 0; step < 400; ++step)
+  {
+    ASSERT_EQ(full.integrate_substepped(state, shear, 0.0, next, nullptr).status, IntegrationStatus::ok);
+    state = next;
+  }
+  ASSERT_GT(full.max_mobilised_ratio(state), 0.9);
+  double previous_deviator = state.stress[0] - state.stress[1];
+  for (const double factor : {1.05, 1.25, 1.5, 2.0, 3.0})
+  {
+    ChangHicherParameters reduced_parameters = parameters;
+    reduced_parameters.phi_mu_deg = std::atan(std::tan(parameters.phi_mu_deg * M_PI / 180) / factor) * 180 / M_PI;
+    reduced_parameters.phi_0_deg = std::atan(std::tan(parameters.phi_0_deg * M_PI / 180) / factor) * 180 / M_PI;
+    const ChangHicherIntegrator reduced(reduced_parameters);
+    ChangHicherPointState relaxed;
+    Matrix6 tangent;
+    ASSERT_EQ(reduced.integrate_substepped(state, Vector6::Zero(), 0.0, relaxed, &tangent).status, IntegrationStatus::ok)
+      << "F = " << factor;
+    EXPECT_LT(reduced.max_mobilised_ratio(relaxed), 1.0) << "F = " << factor;
+    const double deviator = relaxed.stress[0] - relaxed.stress[1];
+    EXPECT_LT(deviator, previous_deviator) << "F = " << factor;  // a weaker law carries less shear
+    previous_deviator = deviator;
+    EXPECT_NEAR(relaxed.tan_phi_mu, std::tan(reduced_parameters.phi_mu_deg * M_PI / 180), 1e-14);
+    EXPECT_TRUE(tangent.allFinite());
+  }
+  // At full strength nothing changes: the frictions it carries are its own.
+  ChangHicherPointState same;
+  ASSERT_EQ(full.integrate_substepped(state, Vector6::Zero(), 0.0, same, nullptr).status, IntegrationStatus::ok);
+  EXPECT_LT((same.stress - state.stress).norm(), 1e-6 * state.stress.norm());
+}

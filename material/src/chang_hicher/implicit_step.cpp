@@ -16,21 +16,22 @@ namespace suffusion::material
 {
 using namespace chang_hicher;
 
-bool ChangHicherIntegrator::relaxed_start(const ChangHicherPointState &start, double void_ratio_end, Vector6 &stress) const
+bool ChangHicherIntegrator::relaxed_start(const ChangHicherPointState &start, const StepContext &step,
+                                          Vector6 &stress) const
 {
   const double p = mean_stress(start.stress);
   const double ratio = largest_plane_ratio(start.stress);
-  const double a_end = interlocking_friction(void_ratio_end, p);
+  const double a_end = interlocking_friction(step.void_ratio, p, step.tan_phi_mu);
   if (!(p > 0) || !(ratio >= a_end) || !std::isfinite(ratio))
     return false;
-  // The start's own mobilisation (under this law's tan Φ_p at the start), kept below the
-  // asymptote: where the law itself was reduced the start may lie beyond even that.
-  const double mobilisation = std::min(ratio / interlocking_friction(start.void_ratio, p), 0.99);
+  // The start's own mobilisation, under the friction that reached it, kept below the asymptote.
+  const double a_start = interlocking_friction(start.void_ratio, p, frictions_of(start).interparticle);
+  const double mobilisation = std::min(ratio / a_start, 0.99);
   const double target = mobilisation * a_end;
   const Vector6 isotropic = p * voigt_identity, deviator = start.stress - isotropic;
   if (!(largest_plane_ratio(isotropic) < target))
     return false;
-  // The largest ratio grows with the deviator's scale λ: bisection for the λ that meets the
+  // The largest ratio grows with the deviator's scale: bisection for the scale that meets the
   // target (relative width 1e-6; the Newton that follows does the rest).
   double inside = 0, outside = 1;
   while (outside - inside > 1e-6)
@@ -156,11 +157,12 @@ IntegrationReport ChangHicherIntegrator::integrate(const ChangHicherPointState &
                                             Matrix6 *tangent,
                                             const IntegrationOptions &options) const
 {
-  return integrate_step(start, strain_increment, eroded_fraction_end, end, tangent, options, nullptr);
+  return integrate_step(start, strain_increment, eroded_fraction_end, own_frictions(), end, tangent, options, nullptr);
 }
 
 IntegrationReport ChangHicherIntegrator::integrate_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
-                                                 double eroded_fraction_end, ChangHicherPointState &end, Matrix6 *tangent,
+                                                 double eroded_fraction_end, const Frictions &frictions_end,
+                                                 ChangHicherPointState &end, Matrix6 *tangent,
                                                  const IntegrationOptions &options, const SubstepChain *chain) const
 {
   IntegrationReport report;
@@ -182,7 +184,7 @@ IntegrationReport ChangHicherIntegrator::integrate_step(const ChangHicherPointSt
     return report;
   }
   StepContext context;
-  prepare_step(start, strain_increment, e, context);
+  prepare_step(start, strain_increment, e, frictions_end, context);
   // Newton solves the stress far below the step's tolerance (the tangent is that of the
   // solved equations); the iterate's history is kept after a last correction below a
   // hundredth of the tolerance (at most 1e-8), so that it adds ~1 % to the step's error.
@@ -224,7 +226,7 @@ IntegrationReport ChangHicherIntegrator::integrate_step(const ChangHicherPointSt
     report.newton_iterations += more;
   }
 
-  if (!converged && isotropic_end > parameters_.p_floor && relaxed_start(start, e, stress))
+  if (!converged && isotropic_end > parameters_.p_floor && relaxed_start(start, context, stress))
   {
     int more = 0;
     converged = solve_stress(context, newton_tolerance, tangent != nullptr, true, stress, evaluation, lu, more);
@@ -246,6 +248,8 @@ IntegrationReport ChangHicherIntegrator::integrate_step(const ChangHicherPointSt
       end.void_ratio = e;
       end.eroded_fraction = eroded_fraction_end;
       end.specific_volume = specific_volume;
+      end.tan_phi_mu = context.tan_phi_mu;
+      end.tan_phi_0 = context.tan_phi_0;
       if (tangent)
         *tangent = 1e-3 * elastic_tangent(Vector6::Zero(), e);
       if (chain)
@@ -278,6 +282,8 @@ IntegrationReport ChangHicherIntegrator::integrate_step(const ChangHicherPointSt
   end.void_ratio = e;
   end.eroded_fraction = eroded_fraction_end;
   end.specific_volume = specific_volume;
+  end.tan_phi_mu = context.tan_phi_mu;
+  end.tan_phi_0 = context.tan_phi_0;
   const double strain_size = strain_increment.norm();
   end.error_coefficient = strain_size > 0 ? report.error_estimate / (strain_size * strain_size * strain_size) : 0.0;
   const int n = n_planes();

@@ -104,6 +104,8 @@ ChangHicherPointState ChangHicherIntegrator::initial_state(const Vector6 &stress
   state.void_ratio = void_ratio;
   state.eroded_fraction = 0;
   state.specific_volume = 1 + void_ratio;
+  state.tan_phi_mu = tan_phi_mu_;
+  state.tan_phi_0 = tan_phi_0_;
   // Each plane starts on its hardening curve, as after a monotonic loading to this stress, so
   // that an anisotropic initial stress is not an instant jump of sliding in the first step. The
   // plastic displacements start at zero: only their increments enter the strain.

@@ -17,8 +17,10 @@ namespace suffusion::material
 using namespace chang_hicher;
 
 void ChangHicherIntegrator::prepare_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
-                                  double void_ratio_end, StepContext &step) const
+                                  double void_ratio_end, const Frictions &frictions, StepContext &step) const
 {
+  step.tan_phi_mu = frictions.interparticle;
+  step.tan_phi_0 = frictions.dilatancy;
   const double l = parameters_.branch_length;
   step.start = &start;
   step.void_ratio = void_ratio_end;
@@ -56,7 +58,7 @@ void ChangHicherIntegrator::prepare_step(const ChangHicherPointState &start, con
     ratio_weight[k] = 1.0 - start_share_ratio;
     const double ratio_start = (sheared ? shear : 0.0) / (sheared ? fn : 1.0);
     const double start_direction_share = (sheared ? 0.5 : 0.0) / (sheared ? shear : 1.0);  // (1 − α_t) / T
-    const double normal_share = tan_phi_0_ - start_share_ratio * ratio_start;
+    const double normal_share = step.tan_phi_0 - start_share_ratio * ratio_start;
     flow_start(k, 0) = start_direction_share * forces.shear_force(k, 0) + normal_share * n(k, 0);
     flow_start(k, 1) = start_direction_share * forces.shear_force(k, 1) + normal_share * n(k, 1);
     flow_start(k, 2) = start_direction_share * forces.shear_force(k, 2) + normal_share * n(k, 2);
@@ -75,7 +77,7 @@ bool ChangHicherIntegrator::evaluate(const Vector6 &stress, const StepContext &s
   const double l = parameters_.branch_length;
   const double c = step.scale;
   double a, da_dp, da_de;
-  interlocking(step.void_ratio, mean_stress(stress), a, da_dp, da_de);
+  interlocking(step.void_ratio, mean_stress(stress), step.tan_phi_mu, a, da_dp, da_de);
   out.interlocking = a;
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
 
@@ -268,7 +270,8 @@ Vector6 ChangHicherIntegrator::flow_integration_error(const Vector6 &stress, con
   const double l = parameters_.branch_length;
   const Vector6 middle = 0.5 * (start.stress + stress);
   const double c_middle = 0.5 * (step.scale_start + step.scale);
-  const double a_middle = interlocking_friction(0.5 * (start.void_ratio + step.void_ratio), mean_stress(middle));
+  const double a_middle =
+    interlocking_friction(0.5 * (start.void_ratio + step.void_ratio), mean_stress(middle), step.tan_phi_mu);
   const PlaneVectors &n = columns_.normal, &m = columns_.dual;
   PlaneVectors weighted_error;  // (4/3)(w/l)(A1 − A2) per plane, zero where the plane did not slide
   const Vector6 scaled_middle = c_middle * middle;
@@ -295,8 +298,8 @@ Vector6 ChangHicherIntegrator::flow_integration_error(const Vector6 &stress, con
     const double weight = (slid ? (4.0 / 3.0) / l : 0.0) * columns_.weight[k];
     for (int i = 0; i < 3; ++i)
     {
-      const double flow_end = evaluation.direction(k, i) + (tan_phi_0_ - evaluation.ratio[k]) * n_k[i];
-      const double flow_middle = tangential_middle[i] * inverse_shear_middle + (tan_phi_0_ - ratio_middle) * n_k[i];
+      const double flow_end = evaluation.direction(k, i) + (step.tan_phi_0 - evaluation.ratio[k]) * n_k[i];
+      const double flow_middle = tangential_middle[i] * inverse_shear_middle + (step.tan_phi_0 - ratio_middle) * n_k[i];
       // The start direction as the step's rule sees it (see StepContext).
       const double increment = evaluation.plastic_increment(k, i);
       const double flow_start = 2 * increment * inverse_d_sliding - flow_end;
@@ -311,7 +314,7 @@ bool ChangHicherIntegrator::continuum_tangent(const ChangHicherPointState &state
 {
   StepContext context;
   Evaluation evaluation;
-  prepare_step(state, Vector6::Zero(), state.void_ratio, context);
+  prepare_step(state, Vector6::Zero(), state.void_ratio, own_frictions(), context);
   if (!evaluate(state.stress, context, true, true, evaluation))
     return false;
   Eigen::PartialPivLU<Matrix6> lu;
@@ -330,7 +333,7 @@ bool ChangHicherIntegrator::state_at_stress(const ChangHicherPointState &start, 
   const double e = specific_volume / (1 - eroded_fraction_end) - 1;
   StepContext context;
   Evaluation evaluation;
-  prepare_step(start, strain_increment, e, context);
+  prepare_step(start, strain_increment, e, own_frictions(), context);
   if (!evaluate(stress, context, false, false, evaluation))
     return false;
   if (&end != &start)

@@ -14,6 +14,7 @@ struct ChangHicherIntegrator::StepContext
   double void_ratio = 0;   ///< e at the end of the step (known from the strain)
   double scale = 0;        ///< c = 1/((N/V) l) at the end
   double scale_start = 0;  ///< and at the start
+  double tan_phi_mu = 0, tan_phi_0 = 0;  ///< the frictions at the end of the step
   Vector6 target;          ///< ε(σ_n) + Δε: what the elastic–plastic strain of σ_{n+1} must equal
   /// Weights of the end direction t and ratio r in the step's flow direction: ½ and ½ (the
   /// trapezoidal rule) for a plane sheared at the start; 1 and ½ for one pressed but unsheared

@@ -121,7 +121,7 @@ void ChangHicherIntegrator::propagate_sensitivity(const StepContext &step, const
   // On a plane that slid, Δ = T tanΦ_p / (k_p (tanΦ_p − r)) at the end (see evaluate), and
   // dΔ = c Pᵀ∂Δ/∂f dσ + ∂Δ/∂tanΦ_p (∂tanΦ_p/∂p' dp' + ∂tanΦ_p/∂e de) + ∂Δ/∂c dc.
   double a, da_dp, da_de;
-  interlocking(step.void_ratio, mean_stress(stress), a, da_dp, da_de);
+  interlocking(step.void_ratio, mean_stress(stress), step.tan_phi_mu, a, da_dp, da_de);
   const double log_derivative = force_scale_log_derivative(step.void_ratio);
   const Eigen::Matrix<double, 1, 6> mean_stress_row = end.stress.topRows<3>().colwise().sum() / 3.0;
   end.sliding = start.sliding;
@@ -184,6 +184,8 @@ IntegrationReport ChangHicherIntegrator::integrate_substepped(const ChangHicherP
       return total;
     }
   }
+  // fe and the frictions move from the start's to the end's over the sub-steps.
+  const Frictions start_frictions = frictions_of(start);
   ChangHicherPointState current = start, next;
   // With a tangent asked for, the chain rule runs through the sub-steps, from the current
   // state's sensitivity to Δε to the next's.
@@ -194,8 +196,11 @@ IntegrationReport ChangHicherIntegrator::integrate_substepped(const ChangHicherP
   while (done < 1)
   {
     fraction = std::min(fraction, 1 - done);
-    const double fe = start.eroded_fraction +
-                      (eroded_fraction_end - start.eroded_fraction) * (done + fraction == 1 ? 1 : done + fraction);
+    const double reached = done + fraction == 1 ? 1 : done + fraction;
+    const double fe = start.eroded_fraction + (eroded_fraction_end - start.eroded_fraction) * reached;
+    const Frictions frictions{
+      start_frictions.interparticle + (tan_phi_mu_ - start_frictions.interparticle) * reached,
+      start_frictions.dilatancy + (tan_phi_0_ - start_frictions.dilatancy) * reached};
     // Error per unit step: each sub-step may err by its share of the tolerance, so that the
     // errors of many sub-steps add up to the tolerance, not to a multiple of it.
     IntegrationOptions share = options;
@@ -203,7 +208,8 @@ IntegrationReport ChangHicherIntegrator::integrate_substepped(const ChangHicherP
     const bool last = done + fraction >= 1 - 1e-14;
     const SubstepChain chain{fraction, done > 0, !last, current_sensitivity, next_sensitivity};
     const IntegrationReport step =
-      integrate_step(current, fraction * strain_increment, fe, next, tangent, share, tangent ? &chain : nullptr);
+      integrate_step(current, fraction * strain_increment, fe, frictions, next, tangent, share,
+                     tangent ? &chain : nullptr);
     total.newton_iterations += step.newton_iterations;
     if (step.status == IntegrationStatus::ok)
     {

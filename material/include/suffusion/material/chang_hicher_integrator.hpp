@@ -50,6 +50,11 @@ struct ChangHicherPointState
   /// integrate_substepped predicts the next increment's error from it and, where one step would
   /// be rejected, starts sub-stepping at once.
   double error_coefficient = 0;
+  /// tan Φ_μ and tan Φ_0 of the law that reached this state (0: none yet). A strength reduction
+  /// integrates from a state reached at another strength: the frictions then move from these to
+  /// the law's own over the increment's sub-steps, as fe does under erosion, so that a start
+  /// mobilised beyond the reduced asymptote is relaxed gradually instead of refused.
+  double tan_phi_mu = 0, tan_phi_0 = 0;
 };
 
 /// Options of one call; the defaults come from the card.
@@ -147,15 +152,24 @@ private:
   double force_scale(double void_ratio) const;
   double force_scale_log_derivative(double void_ratio) const;
 
-  /// tan Φ_p and its derivatives with respect to p' and e.
-  void interlocking(double void_ratio, double mean_stress, double &tan_phi_p,
+  /// tan Φ_p (for the interparticle friction tan Φ_μ) and its derivatives with respect to p' and e.
+  void interlocking(double void_ratio, double mean_stress, double tan_phi_mu, double &tan_phi_p,
                     double &d_tan_phi_p_d_mean_stress, double &d_tan_phi_p_d_void_ratio) const;
+  double interlocking_friction(double void_ratio, double mean_stress, double tan_phi_mu) const;
+  /// The frictions a step ends at: tan Φ_μ and tan Φ_0.
+  struct Frictions
+  {
+    double interparticle, dilatancy;
+  };
+  Frictions own_frictions() const { return {tan_phi_mu_, tan_phi_0_}; }
+  /// Those that reached a state (the law's own for a state that carries none).
+  Frictions frictions_of(const ChangHicherPointState &state) const;
 
   struct StepContext;
   struct Evaluation;
   /// What a step needs of its start state, computed once per step.
   void prepare_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
-                    double void_ratio_end, StepContext &step) const;
+                    double void_ratio_end, const Frictions &frictions, StepContext &step) const;
   /// Residual (and Jacobian) of the step equations at a trial stress; false if inadmissible.
   /// The Jacobian is skipped when the residual norm is not below `residual_bound`.
   bool evaluate(const Vector6 &stress, const StepContext &step, bool first_iteration,
@@ -182,7 +196,7 @@ private:
   /// rises) or a strength reduction lowered tan Φ_p below the ratio of a plane that sat near its
   /// asymptote. The start's deviator scaled down at its mean stress until the most loaded plane
   /// has the start's mobilisation under the end's tan Φ_p; false if the start is admissible.
-  bool relaxed_start(const ChangHicherPointState &start, double void_ratio_end, Vector6 &stress) const;
+  bool relaxed_start(const ChangHicherPointState &start, const StepContext &step, Vector6 &stress) const;
   /// Local error of the step's flow integration, as a strain.
   Vector6 flow_integration_error(const Vector6 &stress, const StepContext &step,
                                  const Evaluation &evaluation) const;
@@ -209,8 +223,9 @@ private:
   /// One implicit step (integrate), with the chain carried on when one is given and a tangent
   /// is asked for.
   IntegrationReport integrate_step(const ChangHicherPointState &start, const Vector6 &strain_increment,
-                                   double eroded_fraction_end, ChangHicherPointState &end, Matrix6 *tangent,
-                                   const IntegrationOptions &options, const SubstepChain *chain) const;
+                                   double eroded_fraction_end, const Frictions &frictions_end,
+                                   ChangHicherPointState &end, Matrix6 *tangent, const IntegrationOptions &options,
+                                   const SubstepChain *chain) const;
   /// The end's sensitivity of a converged step: the step equations R(σ, e; σ_n, Δ^p_n, e_n,
   /// fraction Δε) = 0 differentiated in every argument, with J = ∂R/∂σ factored in `lu`.
   void propagate_sensitivity(const StepContext &step, const Evaluation &evaluation,
