@@ -12,6 +12,7 @@ add_library(suffusion_fe STATIC
   src/step_control.cpp
   src/gravity.cpp
   src/erosion.cpp
+  src/limit_path.cpp
   src/strength_reduction.cpp
   src/summary.cpp
   src/output.cpp

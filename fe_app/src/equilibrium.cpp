@@ -129,6 +129,7 @@ Equilibrium<dim>::Equilibrium(const Scene &scene, Triangulation &triangulation, 
   // The scale of the residual: the full gravity load, assembled on the virgin states (elastic,
   // zero increment), where the unbalanced force is exactly the external load.
   assemble(StepRequest{1.0, materials_}, increment_, false);
+  external_load_ = system_rhs_;
   load_scale_ = system_rhs_.l2_norm();
   if (!(load_scale_ > 0))
     load_scale_ = 1;
@@ -528,7 +529,7 @@ void Equilibrium<dim>::add_surface_loads(const typename dealii::DoFHandler<dim>:
 }
 
 template <int dim>
-void Equilibrium<dim>::solve_linear(Vector &correction)
+void Equilibrium<dim>::solve_linear(const Vector &right_hand_side, Vector &correction, bool factorise)
 {
   const auto start_time = std::chrono::steady_clock::now();
   correction = 0;
@@ -553,8 +554,8 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
     }
     linear_problem_->SetLHS(&correction.trilinos_vector());
     linear_problem_->SetRHS(const_cast<Epetra_MultiVector *>(
-      static_cast<const Epetra_MultiVector *>(&system_rhs_.trilinos_vector())));
-    if (direct_solver_->NumericFactorization() != 0 || direct_solver_->Solve() != 0)
+      static_cast<const Epetra_MultiVector *>(&right_hand_side.trilinos_vector())));
+    if ((factorise && direct_solver_->NumericFactorization() != 0) || direct_solver_->Solve() != 0)
       throw std::runtime_error("MUMPS: the tangent is singular");
   }
   else
@@ -581,9 +582,9 @@ void Equilibrium<dim>::solve_linear(Vector &correction)
       preconditioner_first_iterations_ = 0;
       new_step_ = false;
     }
-    dealii::SolverControl control(2000, 1e-10 * system_rhs_.l2_norm());
+    dealii::SolverControl control(2000, 1e-10 * right_hand_side.l2_norm());
     dealii::SolverGMRES<Vector> solver(control, dealii::SolverGMRES<Vector>::AdditionalData(200));
-    solver.solve(system_matrix_, correction, system_rhs_, *preconditioner_);
+    solver.solve(system_matrix_, correction, right_hand_side, *preconditioner_);
     last_linear_iterations_ = control.last_step();
     if (preconditioner_first_iterations_ == 0)
       preconditioner_first_iterations_ = std::max(last_linear_iterations_, 1u);
@@ -646,7 +647,7 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
     }
     try
     {
-      solve_linear(correction);
+      solve_linear(system_rhs_, correction);
     }
     catch (const std::exception &)
     {
@@ -681,6 +682,159 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
   }
   newton_iterations_total_ += outcome.iterations;
   return outcome;
+}
+
+template <int dim>
+StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double extrapolation)
+{
+  StepOutcome outcome;
+  new_step_ = true;
+  increment_ = 0;
+  double parameter = step.parameter;
+  bool assembled = false;
+  if (extrapolation > 0)
+  {
+    increment_.add(extrapolation, last_accepted_increment_);
+    assembled = assemble(step.request_at(parameter), increment_, true);
+    if (!assembled)
+      increment_ = 0;
+  }
+  if (!assembled && !assemble(step.request_at(parameter), increment_, true))
+  {
+    outcome.reason = "a material point rejected the start of the step";
+    return outcome;
+  }
+  const double work_start = work();
+  // The work is linear in u: a full Newton correction meets it exactly, a damped one leaves the
+  // rest of the gap, which is measured against the step's own work.
+  const double work_step = std::max(std::abs(step.work - work_start), 1e-300);
+  const auto work_gap = [&] { return step.work - work_start - (external_load_ * increment_); };
+  Vector residual_vector(locally_owned_, communicator_), derivative(locally_owned_, communicator_),
+    load_part(locally_owned_, communicator_), parameter_part(locally_owned_, communicator_),
+    correction(locally_owned_, communicator_), trial(locally_owned_, communicator_);
+  double residual = system_rhs_.l2_norm() / load_scale_;
+  outcome.residuals.push_back(residual);
+  double smallest_residual = residual;
+  unsigned int iterations_without_progress = 0;
+  for (unsigned int iteration = 0;; ++iteration)
+  {
+    if (residual <= scene_.solver.residual_tolerance && std::abs(work_gap()) <= 1e-8 * work_step)
+    {
+      outcome.converged = true;
+      break;
+    }
+    if (iteration == scene_.solver.maximum_iterations)
+    {
+      outcome.reason = "no convergence in " + std::to_string(iteration) + " iterations";
+      break;
+    }
+    if (residual < smallest_residual)
+    {
+      smallest_residual = residual;
+      iterations_without_progress = 0;
+    }
+    else if (iteration > 0 && ++iterations_without_progress == scene_.solver.stall_iterations)
+    {
+      outcome.reason = "no progress in " + std::to_string(iterations_without_progress) + " iterations";
+      break;
+    }
+    if (!std::isfinite(residual) || residual > 1e6)
+    {
+      outcome.reason = "divergence";
+      break;
+    }
+    // ∂R/∂p by a forward difference at the iterate; the tangent assembled with R stays in place.
+    // A point whose integration is refused on one side (its sub-stepping decides near a kink)
+    // takes the other side's difference.
+    residual_vector = system_rhs_;
+    if (!std::isfinite(parameter))
+    {
+      outcome.reason = "the parameter is not finite";
+      break;
+    }
+    double difference = 0;
+    for (const double side : {1.0, -1.0})
+    {
+      const double perturbed = parameter + side * step.perturbation;
+      if (perturbed >= step.lowest && perturbed <= step.highest &&
+          assemble(step.request_at(perturbed), increment_, false))
+      {
+        difference = side * step.perturbation;
+        break;
+      }
+    }
+    if (difference == 0)
+    {
+      outcome.reason = "a material point rejected the perturbed parameter on both sides";
+      break;
+    }
+    derivative = system_rhs_;
+    derivative -= residual_vector;
+    derivative /= difference;
+    try
+    {
+      solve_linear(residual_vector, load_part, true);
+      solve_linear(derivative, parameter_part, false);
+    }
+    catch (const std::exception &)
+    {
+      outcome.reason = "the linear solver failed (singular tangent)";
+      break;
+    }
+    // K δu = R + (∂R/∂p) δp and f·δu = the work gap: δu = a + δp b.
+    const double work_per_parameter = external_load_ * parameter_part;
+    if (!(std::abs(work_per_parameter) > 1e-300) || !std::isfinite(work_per_parameter))
+    {
+      outcome.reason = "the parameter does not move the work";
+      break;
+    }
+    const double parameter_correction = (work_gap() - external_load_ * load_part) / work_per_parameter;
+    correction = load_part;
+    correction.add(parameter_correction, parameter_part);
+    ++outcome.iterations;
+    double damping = 1;
+    bool improved = false;
+    for (unsigned int search = 0; search <= scene_.solver.line_search_steps; ++search, damping *= 0.5)
+    {
+      const double trial_parameter = parameter + damping * parameter_correction;
+      if (!(trial_parameter >= step.lowest && trial_parameter <= step.highest))
+        continue;
+      trial = increment_;
+      trial.add(damping, correction);
+      if (!assemble(step.request_at(trial_parameter), trial, true))
+        continue;
+      const double trial_residual = system_rhs_.l2_norm() / load_scale_;
+      if (trial_residual < residual || search == scene_.solver.line_search_steps)
+      {
+        improved = true;
+        residual = trial_residual;
+        break;
+      }
+    }
+    if (!improved)
+    {
+      outcome.reason = "every line-search step was rejected by a material point";
+      break;
+    }
+    increment_ = trial;
+    parameter += damping * parameter_correction;
+    outcome.residuals.push_back(residual);
+  }
+  step.parameter = parameter;
+  newton_iterations_total_ += outcome.iterations;
+  return outcome;
+}
+
+template <int dim>
+double Equilibrium<dim>::work() const
+{
+  return external_load_ * displacement_;
+}
+
+template <int dim>
+double Equilibrium<dim>::work_of_last_step() const
+{
+  return external_load_ * last_accepted_increment_;
 }
 
 template <int dim>

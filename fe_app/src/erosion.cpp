@@ -133,6 +133,48 @@ ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const Ero
   return result;
 }
 
+template <int dim>
+ErosionLimit erode_to_limit(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &field,
+                            const ErosionResult &erosion, dealii::ConditionalOStream &log)
+{
+  const LimitPointParameters &limit = scene.limit_point;
+  double fe_max = 0;
+  const auto request_at = [&](double time) {
+    fe_max = equilibrium.set_eroded_fraction(field, time).first;
+    return StepRequest{1.0, &equilibrium.materials()};
+  };
+  LimitPathControls controls;
+  controls.minimum_work_step_ratio = limit.minimum_work_step;
+  controls.maximum_steps = limit.maximum_steps;
+  controls.flat_slope = limit.flat_slope;
+  controls.parameter_tolerance = limit.time_tolerance * scene.erosion.end_time;
+  controls.maximum_parameter = scene.erosion.end_time;
+  controls.minimum_parameter = 0;
+  controls.perturbation = limit.perturbation;
+  controls.easy_iterations = scene.solver.maximum_iterations / 4;
+  std::optional<std::pair<double, double>> previous_step;
+  if (!erosion.records.empty())
+    previous_step = std::make_pair(equilibrium.work_of_last_step(), erosion.records.back().step);
+  ErosionLimit result;
+  result.path = follow_to_limit<dim>(
+    equilibrium, request_at, erosion.time, controls, previous_step, [&](const PathPoint &point, const StepOutcome &outcome) {
+      if (!outcome.converged)
+      {
+        log << "  omega = " << std::scientific << std::setprecision(4) << point.work << ": not converged ("
+            << outcome.reason << "), work step halved" << std::endl;
+        return;
+      }
+      log << "  t = " << std::scientific << std::setprecision(6) << point.parameter << ": fe max " << std::fixed
+          << std::setprecision(5) << fe_max << ", omega = " << std::scientific << std::setprecision(4) << point.work
+          << ", " << outcome.iterations << " iterations (work-controlled)" << std::endl;
+      if (scene.output.verbose)
+        print_residuals(log, outcome);
+    });
+  result.fe_max = equilibrium.set_eroded_fraction(field, result.path.verdict.limit).first;
+  equilibrium.set_eroded_fraction(field, result.path.points.back().parameter);
+  return result;
+}
+
 template ErosionProgress replay_erosion(const ErosionHistory<2> &, double, double, double, const double &,
                                         const std::function<void(double, const StepOutcome &, double)> &,
                                         const std::function<void(ContinuationResult &, const ErosionSegment &)> &,
@@ -145,4 +187,8 @@ template ErosionResult erode(const Scene &, Equilibrium<2> &, const ErodedFracti
                              const std::function<void(const ErosionRecord &)> &, const std::function<void(double)> &);
 template ErosionResult erode(const Scene &, Equilibrium<3> &, const ErodedFractionField<3> &, dealii::ConditionalOStream &,
                              const std::function<void(const ErosionRecord &)> &, const std::function<void(double)> &);
+template ErosionLimit erode_to_limit(const Scene &, Equilibrium<2> &, const ErodedFractionField<2> &, const ErosionResult &,
+                                     dealii::ConditionalOStream &);
+template ErosionLimit erode_to_limit(const Scene &, Equilibrium<3> &, const ErodedFractionField<3> &, const ErosionResult &,
+                                     dealii::ConditionalOStream &);
 }  // namespace suffusion::fe

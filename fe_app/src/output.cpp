@@ -181,6 +181,11 @@ bool draw_stability(const std::string &directory)
   return run_plot_script("plot_stability.py", directory + "/stability.csv", directory + "/stability.png");
 }
 
+bool draw_limit_paths(const std::string &directory)
+{
+  return run_plot_script("plot_limit_paths.py", directory + "/summary.json", directory + "/limit_paths.png");
+}
+
 template <int dim>
 bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::TrilinosWrappers::MPI::Vector &motion,
                      const std::string &directory, const std::string &title, bool picture)

@@ -377,6 +377,57 @@ void StrengthReductionParameters::parse(ParameterHandler &prm)
   prm.leave_subsection();
 }
 
+void LimitPointParameters::declare(ParameterHandler &prm)
+{
+  prm.enter_subsection("Limit point");
+  prm.declare_entry("Method", "continuation", Selection("continuation|failed trial"),
+                    "continuation: each factor of safety is the limit of the strength reduction "
+                    "factor lambda along a path on which the work of the loads omega = f.u is "
+                    "prescribed and lambda solved for, from the current state; the erosion's "
+                    "failure is the peak of t along the same kind of path past the last erosion "
+                    "step that converged. failed trial: bisection on trials (Strength reduction), "
+                    "and the erosion's failure where its steps stop converging.");
+  prm.declare_entry("First step", "0.05", Double(1e-4, 1),
+                    "The path's first steps prescribe lambda, from 1 by this, doubling after easy "
+                    "solves, while the dike is stiff to the reduction (there lambda barely moves "
+                    "the work and cannot be solved for).");
+  prm.declare_entry("Bend", "0.5", Double(1e-3, 1),
+                    "The path turns to work control when the secant d lambda / d omega has fallen "
+                    "below this fraction of its first value, or a step with lambda prescribed fails.");
+  prm.declare_entry("Flat slope", "1e-3", Double(1e-8, 0.5),
+                    "The limit is reached where d lambda / d omega (or dt / d omega) has fallen "
+                    "below this fraction of the path's first slope ...");
+  prm.declare_entry("Factor tolerance", "1e-3", Double(1e-6, 0.1),
+                    "... and the last step moved lambda by less than this; a fall of lambda by "
+                    "more than this from its largest value is a peak.");
+  prm.declare_entry("Time tolerance", "1e-3", Double(1e-8, 0.1),
+                    "The same for t along the erosion's path, as a fraction of the end time.");
+  prm.declare_entry("Minimum work step", "1e-3", Double(1e-9, 1),
+                    "A step that finds no equilibrium is retried with half the work step, down to "
+                    "this fraction of the path's first; below it the path stops and reports that "
+                    "no limit was reached, and where.");
+  prm.declare_entry("Maximum steps", "60", Integer(2, 10000), "Steps of one path at most.");
+  prm.declare_entry("Perturbation", "1e-6", Double(1e-10, 1e-2),
+                    "Relative step of the finite difference that gives the derivative of the "
+                    "residual with respect to lambda or t.");
+  prm.leave_subsection();
+}
+
+void LimitPointParameters::parse(ParameterHandler &prm)
+{
+  prm.enter_subsection("Limit point");
+  method = prm.get("Method") == "failed trial" ? StabilityMethod::failed_trial : StabilityMethod::continuation;
+  first_step = prm.get_double("First step");
+  bend = prm.get_double("Bend");
+  flat_slope = prm.get_double("Flat slope");
+  factor_tolerance = prm.get_double("Factor tolerance");
+  time_tolerance = prm.get_double("Time tolerance");
+  minimum_work_step = prm.get_double("Minimum work step");
+  maximum_steps = prm.get_integer("Maximum steps");
+  perturbation = prm.get_double("Perturbation");
+  prm.leave_subsection();
+}
+
 void SolverParameters::declare(ParameterHandler &prm)
 {
   prm.enter_subsection("Solver");
@@ -452,6 +503,7 @@ void Scene::declare(ParameterHandler &prm)
   ErosionParameters::declare(prm);
   GravityParameters::declare(prm);
   StrengthReductionParameters::declare(prm);
+  LimitPointParameters::declare(prm);
   SolverParameters::declare(prm);
   OutputParameters::declare(prm);
 }
@@ -514,6 +566,7 @@ Scene Scene::read(const std::string &path)
   scene.erosion.parse(prm);
   scene.gravity.parse(prm);
   scene.strength_reduction.parse(prm);
+  scene.limit_point.parse(prm);
   scene.solver.parse(prm);
   scene.output.parse(prm);
 
@@ -521,6 +574,9 @@ Scene Scene::read(const std::string &path)
   const auto fail = [&](const std::string &entry, const std::string &reason) {
     throw SceneError(path + ": " + entry + ": " + reason);
   };
+  if (scene.limit_point.method == StabilityMethod::continuation && scene.strength_reduction.path == ReductionPath::rebuilt)
+    fail("Strength reduction/Path", "rebuilt trials are the bisection's: needs Limit point/Method = failed trial "
+                                    "(the continuation reduces the strength from the current state)");
   if (scene.geometry.extrusion_length > 0 && (scene.geometry.source != MeshSource::gmsh || scene.dimension != 3))
     fail("Geometry/Extrusion length", "extrudes a plane gmsh mesh into 3D: needs Source = gmsh and Dimension = 3");
   if (scene.geometry.source == MeshSource::gmsh)

@@ -178,8 +178,10 @@ private:
                           std::optional<double> first_increment = std::nullopt)
   {
     log_ << "Stage: strength reduction (" << label << "; "
-         << (rebuilds_for_strength_reduction(scene_, equilibrium_) ? "each trial rebuilt from the initial state"
-                                                                   : "F ramped from the current state")
+         << (scene_.limit_point.method == StabilityMethod::continuation
+               ? "the limit of lambda along a work-controlled path from the current state"
+               : rebuilds_for_strength_reduction(scene_, equilibrium_) ? "each trial rebuilt from the initial state"
+                                                                       : "F ramped from the current state")
          << ")" << std::endl;
     const ReductionContext<dim> context{scene_,
                                         equilibrium_,
@@ -190,9 +192,24 @@ private:
                                         &run_steps_};
     const StrengthReductionResult reduction = reduce_strength(context, time, first_increment);
     const double fos = reduction.factor_of_safety();
-    log_ << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
-         << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
-    if (reduction.mechanism)
+    if (reduction.path)
+    {
+      const LimitVerdict &verdict = reduction.path->verdict;
+      log_ << "Factor of safety " << fixed(fos, 4) << ", " << label << " ("
+           << (verdict.reached ? "limit point: " + verdict.how : "no limit reached: " + verdict.how + "; the largest lambda")
+           << ")" << std::endl;
+      if (reduction.mechanism)
+      {
+        mechanism_ = reduction.mechanism;
+        mechanism_caption_ = "displacement increment at the end of the path, lambda = " + fixed(fos, 4) +
+                             (verdict.reached ? "" : " (no limit reached)") +
+                             (time > 0 ? ", t = " + fixed(time, 4) : std::string());
+      }
+    }
+    else
+      log_ << "Factor of safety " << fixed(fos, 4) << " (bracket [" << fixed(reduction.lower, 4) << ", "
+           << (reduction.upper ? fixed(*reduction.upper, 4) : std::string("none")) << "]), " << label << std::endl;
+    if (!reduction.path && reduction.mechanism)
     {
       mechanism_ = reduction.mechanism;
       mechanism_caption_ = "displacement increment of the last converged step, F = " + fixed(reduction.lower, 4) +
@@ -210,6 +227,11 @@ private:
   /// runaway precursor, so the second test is the one that decides there.
   void judge_the_stop(const ErosionResult &erosion)
   {
+    if (scene_.limit_point.method == StabilityMethod::continuation)
+    {
+      follow_the_erosion_to_its_limit(erosion);
+      return;
+    }
     const auto erosion_mechanism = equilibrium_.last_accepted_increment();
     std::optional<double> fos;
     if (scene_.strength_reduction.enabled)
@@ -242,6 +264,44 @@ private:
     mechanism_ = erosion_mechanism;
     mechanism_caption_ = "displacement increment of the last converged erosion step, t = " + fixed(erosion.time, 4) +
                          ", fe max " + fixed(erosion.fe_max, 4);
+  }
+
+  /// Past the last erosion step that converged, the erosion goes on with the work prescribed and
+  /// t solved for: a peak of t(ω) is the failure, at its t and fe. The factor of safety just
+  /// before it is that of the state where the erosion's steps stopped converging.
+  void follow_the_erosion_to_its_limit(const ErosionResult &erosion)
+  {
+    log_ << "Stage: erosion past t = " << fixed(erosion.time, 5) << " with the work of the loads prescribed" << std::endl;
+    const typename Equilibrium<dim>::Snapshot before = equilibrium_.take_snapshot();
+    ErosionLimit limit = erode_to_limit(scene_, equilibrium_, eroded_fraction_, erosion, log_);
+    const LimitVerdict &verdict = limit.path.verdict;
+    summary_.failed = verdict.reached;
+    if (verdict.reached)
+    {
+      summary_.fe_at_failure = limit.fe_max;
+      summary_.t_at_failure = verdict.limit;
+      summary_.failure_evidence = "limit point of t along the work-controlled path (" + verdict.how + ")";
+      log_ << "Failure by erosion at t = " << fixed(verdict.limit, 5) << ", fe max " << fixed(limit.fe_max, 5)
+           << " (the " << verdict.how << " of t along the path)" << std::endl;
+      if (limit.path.mechanism)
+      {
+        mechanism_ = limit.path.mechanism;
+        mechanism_caption_ = "displacement increment at the erosion's limit point, t = " + fixed(verdict.limit, 4) +
+                             ", fe max " + fixed(limit.fe_max, 4);
+      }
+    }
+    else
+      log_ << "Erosion stopped without a limit point: " << verdict.how << ", at t = "
+           << fixed(limit.path.points.back().parameter, 5) << std::endl;
+    summary_.erosion->limit = std::move(limit);
+    if (scene_.strength_reduction.enabled)
+    {
+      equilibrium_.resume_from(before);
+      equilibrium_.set_eroded_fraction(eroded_fraction_, erosion.time);
+      const double fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
+      summary_.fos_before_failure = fos;
+      stability_.set_factor_of_safety(fos);
+    }
   }
 
   void write_solution_file(const std::optional<dealii::TrilinosWrappers::MPI::Vector> &mechanism = std::nullopt)
@@ -321,6 +381,8 @@ RunSummary run(const Scene &scene, const std::string &output_directory, MPI_Comm
     write_file_atomically(output_directory + "/summary.json", summary.to_json().dump(2) + "\n");
     if (eroded_fraction.active() && scene.output.mechanism_picture)
       draw_stability(output_directory);
+    if (summary.followed_a_path() && scene.output.mechanism_picture)
+      draw_limit_paths(output_directory);
   }
   return summary;
 }

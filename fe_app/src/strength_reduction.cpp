@@ -192,11 +192,59 @@ RebuiltTrial<dim> rebuild_with_reduced_strength(const ReductionContext<dim> &con
   }
   return trial;
 }
+
+/// The limit of λ along a work-controlled path from the current state: the laws relax a state
+/// reached at a higher strength to their reduced one (every law must).
+template <int dim>
+StrengthReductionResult reduce_strength_along_path(const ReductionContext<dim> &context)
+{
+  const Scene &scene = context.scene;
+  Equilibrium<dim> &equilibrium = context.equilibrium;
+  const LimitPointParameters &limit = scene.limit_point;
+  const MaterialSet &materials = equilibrium.materials();
+  MaterialSet reduced = materials;
+  const auto request_at = [&](double factor) {
+    reduced = materials.with_strength_reduced(factor);
+    return StepRequest{1.0, &reduced};
+  };
+  LimitPathControls controls;
+  controls.first_parameter_step = limit.first_step;
+  controls.bend = limit.bend;
+  controls.minimum_work_step_ratio = limit.minimum_work_step;
+  controls.maximum_steps = limit.maximum_steps;
+  controls.flat_slope = limit.flat_slope;
+  controls.parameter_tolerance = limit.factor_tolerance;
+  controls.maximum_parameter = scene.strength_reduction.maximum_factor;
+  controls.minimum_parameter = 0.01;
+  controls.perturbation = limit.perturbation;
+  controls.easy_iterations = scene.solver.maximum_iterations / 4;
+  StrengthReductionResult result;
+  equilibrium.save();
+  result.path = follow_to_limit<dim>(
+    equilibrium, request_at, 1.0, controls, std::nullopt, [&](const PathPoint &point, const StepOutcome &outcome) {
+      if (!outcome.converged)
+        context.log << "  " << (point.controlled ? "omega = " : "lambda = ") << std::scientific << std::setprecision(4)
+                    << (point.controlled ? point.work : point.parameter) << ": not converged (" << outcome.reason
+                    << "), step halved" << std::endl;
+      else
+        context.log << "  lambda = " << std::fixed << std::setprecision(4) << point.parameter << ", omega = "
+                    << std::scientific << std::setprecision(4) << point.work << ", " << outcome.iterations
+                    << " iterations" << (point.controlled ? "" : " (lambda prescribed)") << std::endl;
+      if (scene.output.verbose)
+        print_residuals(context.log, outcome);
+    });
+  result.lower = result.path->verdict.limit;
+  result.mechanism = result.path->mechanism;
+  equilibrium.restore();
+  return result;
+}
 }  // namespace
 
 template <int dim>
 bool rebuilds_for_strength_reduction(const Scene &scene, const Equilibrium<dim> &equilibrium)
 {
+  if (scene.limit_point.method == StabilityMethod::continuation)
+    return false;
   const ReductionPath path = scene.strength_reduction.path;
   return path == ReductionPath::rebuilt ||
          (path == ReductionPath::automatic && equilibrium.materials().any_hardens_to_asymptote());
@@ -206,6 +254,8 @@ template <int dim>
 StrengthReductionResult reduce_strength(const ReductionContext<dim> &context, double time,
                                         std::optional<double> first_increment)
 {
+  if (context.scene.limit_point.method == StabilityMethod::continuation)
+    return reduce_strength_along_path(context);
   const Scene &scene = context.scene;
   Equilibrium<dim> &equilibrium = context.equilibrium;
   dealii::ConditionalOStream &log = context.log;

@@ -23,8 +23,28 @@ nlohmann::json trial_json(const StrengthReductionTrial &trial)
           {"outlasted_by", optional_number(trial.outlasted_by)}};
 }
 
+/// A path's points as {omega, <name>} and its verdict.
+void add_path(nlohmann::json &json, const LimitPath &path, const std::string &name)
+{
+  nlohmann::json points = nlohmann::json::array();
+  for (const PathPoint &point : path.points)
+    points.push_back({{"omega", point.work}, {name, point.parameter}, {"work_controlled", point.controlled}});
+  json["limit_reached"] = path.verdict.reached;
+  json["limit"] = path.verdict.how;
+  json["path"] = points;
+}
+
 nlohmann::json factor_of_safety_json(const FactorOfSafety &entry)
 {
+  if (entry.reduction.path)
+  {
+    nlohmann::json json = {{"t", entry.time},
+                           {"fe_max", entry.fe_max},
+                           {"fos", entry.reduction.factor_of_safety()},
+                           {"label", entry.label}};
+    add_path(json, *entry.reduction.path, "lambda");
+    return json;
+  }
   nlohmann::json trials = nlohmann::json::array();
   for (const StrengthReductionTrial &trial : entry.reduction.trials)
     trials.push_back(trial_json(trial));
@@ -47,11 +67,13 @@ nlohmann::json erosion_json(const ErosionSummary &erosion)
   if (!result.records.empty())
     json["monitor_displacement"] = std::vector<double>(result.records.back().monitor.begin(),
                                                        result.records.back().monitor.begin() + erosion.dimension);
-  if (!result.completed)
+  if (!result.completed && !erosion.limit)
   {
     json["monitor_rate_ratio"] = result.rate_ratio;
     json["runaway"] = result.runaway;
   }
+  if (erosion.limit)
+    add_path(json, erosion.limit->path, "t");
   return json;
 }
 }  // namespace
@@ -74,7 +96,8 @@ nlohmann::json RunSummary::to_json() const
   if (initial_reduction)
   {
     summary["fos_initial"] = factors_of_safety[*initial_reduction].reduction.factor_of_safety();
-    summary["fos_bracket"] = summary["fos_at"][*initial_reduction]["bracket"];
+    if (!factors_of_safety[*initial_reduction].reduction.path)
+      summary["fos_bracket"] = summary["fos_at"][*initial_reduction]["bracket"];
   }
   summary["failed"] = failed;
   summary["fe_at_failure"] = optional_number(fe_at_failure);

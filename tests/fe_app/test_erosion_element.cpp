@@ -90,4 +90,12 @@ TEST(ErosionElement, StressControlledElementFailsAtThePointDriversErodedFraction
   // The erosion strained the element well beyond its loading strain: the comparison is not of
   // the loading stage twice.
   EXPECT_GT(-result.records.back().monitor[1], 2 * axial_loading);
+
+  // Past the last converged step, the work-controlled path with t the unknown: its peak is the
+  // element's failure, at the driver's fe.
+  const fe::ErosionLimit limit = fe::erode_to_limit(problem.scene, *problem.equilibrium, problem.eroded_fraction,
+                                                    result, quiet);
+  ASSERT_TRUE(limit.path.verdict.reached) << limit.path.verdict.how;
+  EXPECT_NEAR(limit.fe_max, reference.fe_at_failure, 1e-3);
+  EXPECT_GE(limit.fe_max, result.fe_max);
 }

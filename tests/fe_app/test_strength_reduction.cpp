@@ -6,6 +6,7 @@
 #include "suffusion/fe/simulation.hpp"
 #include "suffusion/fe/erosion.hpp"
 #include "suffusion/fe/gravity.hpp"
+#include "suffusion/fe/limit_path.hpp"
 #include "suffusion/fe/strength_reduction.hpp"
 
 #include <deal.II/base/conditional_ostream.h>
@@ -20,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 using namespace suffusion::fe;
 
@@ -44,20 +46,43 @@ std::string output_folder(const std::string &name)
 }
 }  // namespace
 
-TEST(StrengthReduction, CoarseGriffithsLaneSlopeGivesTheirFactorOfSafety)
+/// The points of a path of a summary's entry: (ω, parameter).
+std::vector<PathPoint> path_points(const nlohmann::json &entry, const std::string &parameter)
 {
-  const Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
+  std::vector<PathPoint> points;
+  for (const nlohmann::json &point : entry["path"])
+    points.push_back({point["omega"].get<double>(), point[parameter].get<double>(), 0, point["work_controlled"]});
+  return points;
+}
+
+TEST(StrengthReduction, CoarseGriffithsLaneSlopeGivesTheirFactorOfSafetyAsALimitPoint)
+{
+  Scene scene = Scene::read(SUFFUSION_TEST_SCENES "/griffiths_lane_coarse.prm");
   const std::string folder = output_folder("griffiths_lane");
   const nlohmann::json summary = run_scene(scene, folder, MPI_COMM_WORLD);
   ASSERT_TRUE(summary["fos_initial"].is_number());
   const double fos = summary["fos_initial"];
   EXPECT_GE(fos, 1.30);
   EXPECT_LE(fos, 1.50);  // their FE 1.4, Bishop–Morgenstern 1.38
-  const double lower = summary["fos_bracket"][0], upper = summary["fos_bracket"][1];
-  EXPECT_LE(upper - lower, 2 * 0.005 + 1e-12);
+  const nlohmann::json &entry = summary["fos_at"][0];
+  EXPECT_TRUE(entry["limit_reached"].get<bool>());
+  // dλ/dω at the path's end has fallen to a thousandth of its first value.
+  const std::vector<PathPoint> points = path_points(entry, "lambda");
+  ASSERT_GE(points.size(), 4u);
+  const auto slope = [&](std::size_t k) {
+    return (points[k].parameter - points[k - 1].parameter) / (points[k].work - points[k - 1].work);
+  };
+  EXPECT_LT(std::abs(slope(points.size() - 1)), 1e-3 * slope(1));
   EXPECT_TRUE(std::filesystem::exists(folder + "/summary.json"));
   EXPECT_TRUE(std::filesystem::exists(folder + "/solution-0000.pvtu"));
   EXPECT_TRUE(std::filesystem::exists(folder + "/mechanism.csv"));
+
+  // The bisection on failed trials brackets the same factor of safety.
+  scene.limit_point.method = StabilityMethod::failed_trial;
+  const nlohmann::json bisection = run_scene(scene, output_folder("griffiths_lane_bisection"), MPI_COMM_WORLD);
+  const double lower = bisection["fos_bracket"][0], upper = bisection["fos_bracket"][1];
+  EXPECT_LE(upper - lower, 2 * 0.005 + 1e-12);
+  EXPECT_NEAR(fos, bisection["fos_initial"].get<double>(), 0.01);
 }
 
 TEST(StrengthReduction, CohesionlessInfiniteSlopeGivesTanPhiOverTanBeta)
@@ -67,8 +92,41 @@ TEST(StrengthReduction, CohesionlessInfiniteSlopeGivesTanPhiOverTanBeta)
   quiet.output.mechanism_picture = false;
   const nlohmann::json summary = run_scene(quiet, output_folder("infinite_slope"), MPI_COMM_WORLD);
   ASSERT_TRUE(summary["fos_initial"].is_number());
+  EXPECT_TRUE(summary["fos_at"][0]["limit_reached"].get<bool>());
   const double exact = std::tan(30 * M_PI / 180) / std::tan(20 * M_PI / 180);
-  EXPECT_NEAR(summary["fos_initial"].get<double>(), exact, 0.005 + 1e-9);
+  EXPECT_NEAR(summary["fos_initial"].get<double>(), exact, 0.002);
+}
+
+TEST(LimitPath, JudgesMadeUpCurves)
+{
+  LimitPathControls controls;  // flat slope 1e-3, tolerance 1e-3
+  const auto curve = [](const std::function<double(double)> &parameter, int n, double step, double growth) {
+    std::vector<PathPoint> points;
+    double work = 0;
+    for (int k = 0; k < n; ++k, work += step, step *= growth)
+      points.push_back({work, parameter(work), 0, true});
+    return points;
+  };
+  // λ = 1.4 − 0.4 e^{−ω}: a plateau at 1.4, reached once the steps move λ by less than 1e-3.
+  const auto saturating = [](double w) { return 1.4 - 0.4 * std::exp(-w); };
+  const LimitVerdict plateau = judge_path(curve(saturating, 14, 0.1, 1.5), controls);
+  EXPECT_TRUE(plateau.reached);
+  EXPECT_EQ(plateau.how, "plateau");
+  EXPECT_NEAR(plateau.limit, 1.4, 1e-3);
+  // The same curve cut short is still rising.
+  const LimitVerdict rising = judge_path(curve(saturating, 5, 0.1, 1.5), controls);
+  EXPECT_FALSE(rising.reached);
+  EXPECT_EQ(rising.how, "still rising");
+  // A straight line never reaches a limit, however long.
+  EXPECT_FALSE(judge_path(curve([](double w) { return 1 + 0.1 * w; }, 40, 0.1, 1.2), controls).reached);
+  // t(ω) with a peak: the limit is the largest t, reported once t has fallen past the tolerance.
+  const auto peaked = [](double w) { return 0.5 - (w - 2) * (w - 2) * 0.01; };
+  const LimitVerdict peak = judge_path(curve(peaked, 30, 0.2, 1.0), controls);
+  EXPECT_TRUE(peak.reached);
+  EXPECT_EQ(peak.how, "peak");
+  EXPECT_NEAR(peak.limit, 0.5, 1e-12);
+  // Two points say nothing yet.
+  EXPECT_FALSE(judge_path(curve(saturating, 2, 0.1, 1.0), controls).reached);
 }
 
 TEST(StrengthReduction, TrialAboveTheFactorOfSafetyFailsWithoutHanging)
@@ -151,7 +209,7 @@ TEST(HardCases, SlopeWithoutTensileStrengthOpensAtTheCrestAndStillHasAFactorOfSa
   EXPECT_GT(on_cutoff, 0u);
 
   const StrengthReductionResult reduction = reduce_strength(ReductionContext<2>{scene, equilibrium, quiet, gravity->norm()});
-  ASSERT_TRUE(reduction.upper);
+  ASSERT_TRUE(reduction.limit_reached());
   // Tensile strength only adds to the resistance: no more than the slope with it (≈ 1.40).
   EXPECT_GT(reduction.factor_of_safety(), 1.2);
   EXPECT_LT(reduction.factor_of_safety(), 1.44);

@@ -21,6 +21,7 @@
 #include <deal.II/lac/trilinos_sparse_matrix.h>
 #include <deal.II/lac/trilinos_vector.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,6 +57,22 @@ struct StepOutcome
   std::string reason;             ///< why not, when not converged
 };
 
+/// A step of a work-controlled continuation (Sysala et al. 2021): the work of the prescribed loads
+/// f·u (f: the self weight and the water at full gravity) is prescribed, and a parameter of the
+/// request — the strength reduction factor λ, or the erosion's time t — is an unknown beside the
+/// displacement. Newton on the bordered system [K, −∂R/∂p; fᵀ, 0] goes through the limit point
+/// where λ or t is largest, at which Newton with the parameter prescribed has no solution.
+struct ControlledStep
+{
+  double work = 0;          ///< f·u the step must reach
+  double parameter = 0;     ///< the parameter's first iterate; its converged value on return
+  double perturbation = 0;  ///< the finite-difference step of ∂R/∂p
+  /// The parameter's admissible range: an iterate outside it is refused like a point's refusal.
+  double lowest = -HUGE_VAL, highest = HUGE_VAL;
+  /// The load and materials at a parameter value (it may set the points' fe).
+  std::function<StepRequest(double)> request_at;
+};
+
 template <int dim>
 class Equilibrium
 {
@@ -75,6 +92,13 @@ public:
   /// first iterate is `extrapolation` times the last accepted increment (0: no motion): near
   /// collapse the motion of one step predicts the next far better than the tangent does.
   StepOutcome solve_step(const StepRequest &request, double extrapolation = 0);
+  /// Newton on the displacement and the step's parameter at the step's work, from the converged
+  /// state; the first iterate is `extrapolation` times the last accepted increment.
+  StepOutcome solve_controlled_step(ControlledStep &step, double extrapolation);
+  /// f·u of the converged state: the work of the prescribed loads at full gravity (collective).
+  double work() const;
+  /// f·Δu of the last accepted step.
+  double work_of_last_step() const;
   /// The last converged step becomes the start of the next one.
   void accept_step();
   /// Displacements back to zero, stresses and histories kept (after gravity loading).
@@ -154,7 +178,8 @@ private:
   /// The stress a point starts from: confined by its suction (the total stress σ' + u_w I is zero).
   static Vector6 initial_stress(const QuadraturePointData &point);
   void find_monitor();
-  void solve_linear(Vector &correction);
+  /// Solves K x = b with the assembled tangent; `factorise` false reuses the last factors.
+  void solve_linear(const Vector &right_hand_side, Vector &solution, bool factorise = true);
   /// The pressures on the cell's boundary faces: a reservoir's water on the scene's reservoir
   /// boundaries, and the scene's surface pressures.
   void add_surface_loads(const typename dealii::DoFHandler<dim>::active_cell_iterator &cell, double gravity_factor,
@@ -178,6 +203,8 @@ private:
   dealii::AffineConstraints<double> constraints_;
   dealii::TrilinosWrappers::SparseMatrix system_matrix_;
   Vector system_rhs_;
+  /// f: the unbalanced force of the virgin states at full gravity (the work's load vector).
+  Vector external_load_;
   Vector displacement_, displacement_ghosted_, increment_, increment_ghosted_, reference_displacement_,
     last_accepted_increment_, saved_displacement_, saved_increment_;
   dealii::CellDataStorage<CellIterator, QuadraturePointData> point_data_;

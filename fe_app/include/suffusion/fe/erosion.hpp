@@ -4,6 +4,7 @@
 // the run's erosion and every rebuilt strength-reduction trial take it, with their own materials.
 
 #include "suffusion/fe/fields.hpp"
+#include "suffusion/fe/limit_path.hpp"
 #include "suffusion/fe/step_control.hpp"
 
 #include <array>
@@ -82,4 +83,18 @@ template <int dim>
 ErosionResult erode(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &field,
                     dealii::ConditionalOStream &log, const std::function<void(const ErosionRecord &)> &after_step,
                     const std::function<void(double)> &at_time);
+
+/// The erosion past its last converged step as a work-controlled path with t the unknown
+/// (Limit point/Method = continuation): the failure is the peak of t(ω), where equilibrium
+/// starts to need less erosion, not more.
+struct ErosionLimit
+{
+  LimitPath path;
+  double fe_max = 0;  ///< the largest fe in the mesh at the path's largest t
+};
+
+/// From the converged state where `erosion` stopped; the points' fe are left at the path's last t.
+template <int dim>
+ErosionLimit erode_to_limit(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &field,
+                            const ErosionResult &erosion, dealii::ConditionalOStream &log);
 }  // namespace suffusion::fe

@@ -36,4 +36,7 @@ bool write_mechanism(const Equilibrium<dim> &equilibrium, const dealii::Trilinos
 /// stability.png from stability.csv in `directory` (FoS and crest settlement against erosion
 /// progress), drawn by fe_app/scripts/plot_stability.py; false with a warning if it could not be.
 bool draw_stability(const std::string &directory);
+/// limit_paths.png from DIR/summary.json: λ(ω) of each factor of safety and t(ω) of the erosion,
+/// when the run followed a continuation path.
+bool draw_limit_paths(const std::string &directory);
 }  // namespace suffusion::fe

@@ -34,6 +34,11 @@ enum class ReductionPath
   continued,  ///< F ramps from the current state
   rebuilt     ///< each trial from the initial state through gravity and the erosion history
 };
+enum class StabilityMethod
+{
+  continuation,  ///< limits of work-controlled paths (limit_path.hpp)
+  failed_trial   ///< "failed trial": bisection on trials, the erosion's stop where Newton stalls
+};
 enum class LinearSolver
 {
   automatic,  ///< "auto": direct in 2D, gmres-amg in 3D
@@ -151,6 +156,23 @@ struct StrengthReductionParameters
   void parse(ParameterHandler &prm);
 };
 
+/// How the factors of safety and the erosion failure are found, and the controls of their paths.
+struct LimitPointParameters
+{
+  StabilityMethod method = StabilityMethod::continuation;
+  double first_step = 0.05;         ///< of λ, prescribed, before the work control
+  double bend = 0.5;                ///< work control once dλ/dω falls below this times its first value
+  double flat_slope = 1e-3;         ///< the plateau: dλ/dω below this times its first value
+  double factor_tolerance = 1e-3;   ///< and the last step moved λ by less than this
+  double time_tolerance = 1e-3;     ///< the erosion's peak: t fell by this times the end time
+  double minimum_work_step = 1e-3;  ///< of the first work step
+  unsigned int maximum_steps = 60;
+  double perturbation = 1e-6;       ///< relative step of the finite difference ∂R/∂p
+
+  static void declare(ParameterHandler &prm);
+  void parse(ParameterHandler &prm);
+};
+
 struct SolverParameters
 {
   double residual_tolerance = 1e-8;  ///< ‖R‖ relative to the full gravity load
@@ -190,6 +212,7 @@ struct Scene
   ErosionParameters erosion;
   GravityParameters gravity;
   StrengthReductionParameters strength_reduction;
+  LimitPointParameters limit_point;
   SolverParameters solver;
   OutputParameters output;
 

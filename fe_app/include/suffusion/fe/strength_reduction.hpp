@@ -1,10 +1,12 @@
 #pragma once
-// The factor of safety by strength reduction: trials at a factor F that divides every strength,
-// bisected to the scene's tolerance. A trial reaches F by ramping it up from the current state
-// (laws without hardening memory) or by rebuilding the state with the reduced strengths from the
-// initial state through gravity and the erosion history (Strength reduction/Path).
+// The factor of safety by strength reduction, the factor F (λ) dividing every strength. Two
+// methods (Limit point/Method): the limit of λ along a work-controlled path from the current
+// state (limit_path.hpp), or the bisection on trials, each reaching F by ramping it up from the
+// current state or by rebuilding the state with the reduced strengths from the initial state
+// through gravity and the erosion history (Strength reduction/Path).
 
 #include "suffusion/fe/fields.hpp"
+#include "suffusion/fe/limit_path.hpp"
 #include "suffusion/fe/step_control.hpp"
 #include "suffusion/fe/trial_history.hpp"
 
@@ -46,9 +48,16 @@ struct StrengthReductionTrial
 
 struct StrengthReductionResult
 {
+  /// The continuation's path λ(ω), its verdict and its mechanism (none: bisection).
+  std::optional<LimitPath> path;
   double lower = 1;             ///< the largest F with equilibrium
   std::optional<double> upper;  ///< the smallest F without (none: the slope holds at the maximum)
-  double factor_of_safety() const { return upper ? 0.5 * (lower + *upper) : lower; }
+  double factor_of_safety() const
+  {
+    return path ? path->verdict.limit : upper ? 0.5 * (lower + *upper) : lower;
+  }
+  /// Whether the answer is a limit: the path's verdict, or a bracket closed by a failed trial.
+  bool limit_reached() const { return path ? path->verdict.reached : upper.has_value(); }
   std::vector<StrengthReductionTrial> trials;
   /// The failure mechanism: the displacement increment of the last converged step on the way to
   /// the last failed trial (the velocity field just before collapse, as PLAXIS shows it).
@@ -75,9 +84,9 @@ struct ReductionContext
   const SmallestSteps *run_steps = nullptr;
 };
 
-/// Bisection on F to the scene's tolerance, at the current (converged) state: the erosion state
-/// at `time` (0: after gravity). The states and displacements are returned to where they were
-/// before. The first trial is 1 + `first_increment` (none: the scene's `First increment`).
+/// The factor of safety of the current (converged) state, the erosion state at `time` (0: after
+/// gravity), by the scene's method. The states and displacements are returned to where they were
+/// before. A bisection's first trial is 1 + `first_increment` (none: the scene's `First increment`).
 template <int dim>
 StrengthReductionResult reduce_strength(const ReductionContext<dim> &context, double time = 0,
                                         std::optional<double> first_increment = std::nullopt);

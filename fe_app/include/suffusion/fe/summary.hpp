@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,8 @@ struct ErosionSummary
 {
   ErosionResult result;
   unsigned int dimension = 2;
+  /// The path past the last converged step (Limit point/Method = continuation) when it stopped.
+  std::optional<ErosionLimit> limit;
 };
 
 struct RunSummary
@@ -53,5 +56,11 @@ struct RunSummary
   Timings timings;
 
   nlohmann::json to_json() const;
+  /// Whether a factor of safety or the erosion was found along a continuation path.
+  bool followed_a_path() const
+  {
+    return (erosion && erosion->limit) || std::any_of(factors_of_safety.begin(), factors_of_safety.end(),
+                                                     [](const FactorOfSafety &entry) { return entry.reduction.path; });
+  }
 };
 }  // namespace suffusion::fe
