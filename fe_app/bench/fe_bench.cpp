@@ -1,6 +1,6 @@
 // suffusion-fe-bench --table NAME [--out-dir DIR] [--repeat N]: speed against error of the FE
-// application. Runs the validation scenes with overridden settings (mesh, element degree, load
-// increments, bisection tolerance, Newton ceiling, linear solver), the coarse dike's erosion
+// application. Runs the validation scenes with overridden settings (the stability method, mesh,
+// element degree, load increments, bisection tolerance, Newton ceiling, linear solver), the coarse dike's erosion
 // (contact-plane rule, erosion step, three meshes; 1 against 2 ranks), the default scene and the
 // dike with a rock toe with their factors of safety (mesh, erosion step, trial controls), and
 // prints one markdown table per study on rank 0: per row the setting, cells, dofs, FoS, its error
@@ -80,12 +80,15 @@ struct Table
 };
 
 /// A scene of the studies: read, then changed by `change`. Every run writes its VTU (the output
-/// column measures it) but no mechanism picture (a Python process, not the FE code).
+/// column measures it) but no mechanism picture (a Python process, not the FE code). The studies
+/// of one setting measure the bisection on failed trials (their bracket and tolerance columns);
+/// the method table sets the method itself.
 Scene scene_with(const std::string &file, const std::function<void(Scene &)> &change = {})
 {
   Scene scene = Scene::read(file);
   scene.output.write_vtu = true;
   scene.output.mechanism_picture = false;
+  scene.limit_point.method = StabilityMethod::failed_trial;
   if (change)
     change(scene);
   return scene;
@@ -287,6 +290,78 @@ std::vector<Table> validation_tables()
     k0_table.rows.push_back({setting, scene_with(k0_column_scene, column_cells)});
   }
   return {griffiths_lane_table, ssnp006_table, infinite_slope_table, k0_table};
+}
+
+/// The validation slopes by both methods: the limit of λ along the work-controlled path against
+/// the bisection on failed trials, with the path's verdict and its number of steps.
+Table method_table()
+{
+  Table table{"method",
+              "Validation slopes, limit point of the continuation against bisection on failed trials (Q2): "
+              "error against Bishop–Morgenstern 1.380 (Griffiths & Lane), Bishop 1.534 (SSNP006), "
+              "tan 30°/tan 20° (infinite slope)",
+              "slope, method",
+              [](const Scene &scene, const json &summary, MPI_Comm) -> std::optional<double> {
+                if (summary["fos_initial"].is_null())
+                  return std::nullopt;
+                const double reference = scene.file == infinite_slope_scene ? infinite_slope_exact
+                                         : scene.file == ssnp006_scene     ? ssnp006_bishop
+                                                                           : griffiths_lane_bishop;
+                return std::abs(summary["fos_initial"].get<double>() - reference);
+              },
+              {},
+              {{"limit", [](const json &summary) {
+                  const json &entry = summary["fos_at"][0];
+                  return entry.contains("limit") ? entry["limit"].get<std::string>() : std::string("bracket");
+                }},
+               {"steps or trials", [](const json &summary) {
+                  const json &entry = summary["fos_at"][0];
+                  return std::to_string(entry.contains("path") ? entry["path"].size() - 1 : entry["trials"].size());
+                }}}};
+  const std::vector<std::pair<std::string, std::function<Scene()>>> slopes = {
+    {"Griffiths & Lane h1.5 ref 0", [] { return griffiths_lane(0); }},
+    {"Griffiths & Lane h1.5 ref 1", [] { return griffiths_lane(1); }},
+    {"Griffiths & Lane h1.5 ref 2", [] { return griffiths_lane(2); }},
+    {"SSNP006 h1 ref 0", [] { return scene_with(ssnp006_scene); }},
+    {"SSNP006 h1 ref 1", [] { return scene_with(ssnp006_scene, [](Scene &scene) { scene.geometry.global_refinement = 1; }); }},
+    {"infinite slope 1 × 10", [] { return scene_with(infinite_slope_scene); }}};
+  for (const auto &[name, make] : slopes)
+    for (const StabilityMethod method : {StabilityMethod::failed_trial, StabilityMethod::continuation})
+    {
+      Scene scene = make();
+      scene.limit_point.method = method;
+      table.rows.push_back({name + (method == StabilityMethod::continuation ? ", limit point" : ", bisection"), scene});
+    }
+  return table;
+}
+
+/// The continuation's controls on Griffiths–Lane (h1.5, ref 1): each halved or doubled against
+/// the defaults, the FoS must not move by more than its tolerance for the answer to be the slope's.
+Table path_controls_table()
+{
+  Table table{"path_controls",
+              "Griffiths & Lane ex. 1 (h1.5, ref 1, Q2), limit point against the path's controls: error against "
+              "Bishop–Morgenstern 1.380",
+              "control", factor_of_safety_error(griffiths_lane_bishop), {},
+              {{"limit", [](const json &summary) { return summary["fos_at"][0]["limit"].get<std::string>(); }},
+               {"steps", [](const json &summary) { return std::to_string(summary["fos_at"][0]["path"].size() - 1); }}}};
+  const std::vector<std::pair<std::string, std::function<void(LimitPointParameters &)>>> controls = {
+    {"defaults", [](LimitPointParameters &) {}},
+    {"Factor tolerance 5e-4", [](LimitPointParameters &p) { p.factor_tolerance = 5e-4; }},
+    {"Flat slope 1e-4", [](LimitPointParameters &p) { p.flat_slope = 1e-4; }},
+    {"First step 0.025", [](LimitPointParameters &p) { p.first_step = 0.025; }},
+    {"Bend 0.25", [](LimitPointParameters &p) { p.bend = 0.25; }},
+    {"Perturbation 1e-7", [](LimitPointParameters &p) { p.perturbation = 1e-7; }}};
+  for (const auto &[name, change] : controls)
+    table.rows.push_back({name, griffiths_lane(study_refinement, [&](Scene &scene) {
+                            scene.limit_point.method = StabilityMethod::continuation;
+                            change(scene.limit_point);
+                          })});
+  table.rows.push_back({"Residual tolerance 1e-9", griffiths_lane(study_refinement, [](Scene &scene) {
+                          scene.limit_point.method = StabilityMethod::continuation;
+                          scene.solver.residual_tolerance = 1e-9;
+                        })});
+  return table;
 }
 
 /// Griffiths–Lane at mesh size h: the coarse mesh (h = 1.5) and the shipped one (h = 0.75),
@@ -551,6 +626,10 @@ std::vector<Table> tables_named(const std::string &name, const std::string &out_
   const auto wanted = [&name](const std::string &key) { return name == key || name == "all"; };
   if (wanted("validation"))
     tables = validation_tables();
+  if (wanted("method"))
+    tables.push_back(method_table());
+  if (wanted("path_controls"))
+    tables.push_back(path_controls_table());
   if (wanted("mesh"))
     tables.push_back(mesh_table());
   if (wanted("degree"))
@@ -601,7 +680,7 @@ int main(int argc, char **argv)
   unsigned int repeats = 1, threads = 1;
   app.add_option("--table", table_name, "The study")
     ->required()
-    ->check(CLI::IsMember({"validation", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
+    ->check(CLI::IsMember({"validation", "method", "path_controls", "mesh", "degree", "increments", "tolerance", "iterations", "solver",
                            "ranks", "erosion", "erosion_fos", "rock_toe", "all"}));
   app.add_option("--out-dir", out_dir, "Folder of the runs' outputs (scratch)");
   app.add_option("--repeat", repeats, "Runs per row; the row shows the run of median wall time")

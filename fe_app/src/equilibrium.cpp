@@ -594,6 +594,64 @@ void Equilibrium<dim>::solve_linear(const Vector &right_hand_side, Vector &corre
   timings_.linear_solve += seconds_since(start_time);
 }
 
+namespace
+{
+/// Why Newton gives up on a step, asked before each iteration that has not converged: the
+/// iteration ceiling, `Stall iterations` in a row without a new smallest residual, divergence.
+class NewtonWatch
+{
+public:
+  NewtonWatch(const SolverParameters &solver, double first_residual)
+    : solver_(solver), smallest_residual_(first_residual)
+  {
+  }
+  /// Empty while the iteration may go on.
+  std::string reason_to_stop(unsigned int iteration, double residual)
+  {
+    if (iteration == solver_.maximum_iterations)
+      return "no convergence in " + std::to_string(iteration) + " iterations";
+    if (residual < smallest_residual_)
+    {
+      smallest_residual_ = residual;
+      iterations_without_progress_ = 0;
+    }
+    else if (iteration > 0 && ++iterations_without_progress_ == solver_.stall_iterations)
+      return "no progress in " + std::to_string(iterations_without_progress_) + " iterations";
+    if (!std::isfinite(residual) || residual > 1e6)
+      return "divergence";
+    return {};
+  }
+
+private:
+  const SolverParameters &solver_;
+  double smallest_residual_;
+  unsigned int iterations_without_progress_ = 0;
+};
+}  // namespace
+
+template <int dim>
+double Equilibrium<dim>::line_search(const Vector &correction, double &residual, Vector &trial,
+                                     const std::function<bool(double, const Vector &)> &assemble_at)
+{
+  // Halve the correction while the residual grows or a point rejects it; the last halving is
+  // taken whatever its residual.
+  double damping = 1;
+  for (unsigned int search = 0; search <= scene_.solver.line_search_steps; ++search, damping *= 0.5)
+  {
+    trial = increment_;
+    trial.add(damping, correction);
+    if (!assemble_at(damping, trial))
+      continue;
+    const double trial_residual = system_rhs_.l2_norm() / load_scale_;
+    if (trial_residual < residual || search == scene_.solver.line_search_steps)
+    {
+      residual = trial_residual;
+      return damping;
+    }
+  }
+  return 0;
+}
+
 template <int dim>
 StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extrapolation)
 {
@@ -616,8 +674,7 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
   Vector correction(locally_owned_, communicator_), trial(locally_owned_, communicator_);
   double residual = system_rhs_.l2_norm() / load_scale_;
   outcome.residuals.push_back(residual);
-  double smallest_residual = residual;
-  unsigned int iterations_without_progress = 0;
+  NewtonWatch watch(scene_.solver, residual);
   for (unsigned int iteration = 0;; ++iteration)
   {
     if (residual <= scene_.solver.residual_tolerance)
@@ -625,26 +682,9 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
       outcome.converged = true;
       break;
     }
-    if (iteration == scene_.solver.maximum_iterations)
-    {
-      outcome.reason = "no convergence in " + std::to_string(iteration) + " iterations";
+    outcome.reason = watch.reason_to_stop(iteration, residual);
+    if (!outcome.reason.empty())
       break;
-    }
-    if (residual < smallest_residual)
-    {
-      smallest_residual = residual;
-      iterations_without_progress = 0;
-    }
-    else if (iteration > 0 && ++iterations_without_progress == scene_.solver.stall_iterations)
-    {
-      outcome.reason = "no progress in " + std::to_string(iterations_without_progress) + " iterations";
-      break;
-    }
-    if (!std::isfinite(residual) || residual > 1e6)
-    {
-      outcome.reason = "divergence";
-      break;
-    }
     try
     {
       solve_linear(system_rhs_, correction);
@@ -655,24 +695,8 @@ StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extr
       break;
     }
     ++outcome.iterations;
-    // Line search: halve the correction while the residual grows or a point rejects it.
-    double step = 1;
-    bool improved = false;
-    for (unsigned int search = 0; search <= scene_.solver.line_search_steps; ++search, step *= 0.5)
-    {
-      trial = increment_;
-      trial.add(step, correction);
-      if (!assemble(request, trial, true))
-        continue;
-      const double trial_residual = system_rhs_.l2_norm() / load_scale_;
-      if (trial_residual < residual || search == scene_.solver.line_search_steps)
-      {
-        improved = true;
-        residual = trial_residual;
-        break;
-      }
-    }
-    if (!improved)
+    if (line_search(correction, residual, trial,
+                    [&](double, const Vector &iterate) { return assemble(request, iterate, true); }) == 0)
     {
       outcome.reason = "every line-search step was rejected by a material point";
       break;
@@ -714,8 +738,7 @@ StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double
     correction(locally_owned_, communicator_), trial(locally_owned_, communicator_);
   double residual = system_rhs_.l2_norm() / load_scale_;
   outcome.residuals.push_back(residual);
-  double smallest_residual = residual;
-  unsigned int iterations_without_progress = 0;
+  NewtonWatch watch(scene_.solver, residual);
   for (unsigned int iteration = 0;; ++iteration)
   {
     if (residual <= scene_.solver.residual_tolerance && std::abs(work_gap()) <= 1e-8 * work_step)
@@ -723,26 +746,9 @@ StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double
       outcome.converged = true;
       break;
     }
-    if (iteration == scene_.solver.maximum_iterations)
-    {
-      outcome.reason = "no convergence in " + std::to_string(iteration) + " iterations";
+    outcome.reason = watch.reason_to_stop(iteration, residual);
+    if (!outcome.reason.empty())
       break;
-    }
-    if (residual < smallest_residual)
-    {
-      smallest_residual = residual;
-      iterations_without_progress = 0;
-    }
-    else if (iteration > 0 && ++iterations_without_progress == scene_.solver.stall_iterations)
-    {
-      outcome.reason = "no progress in " + std::to_string(iterations_without_progress) + " iterations";
-      break;
-    }
-    if (!std::isfinite(residual) || residual > 1e6)
-    {
-      outcome.reason = "divergence";
-      break;
-    }
     // ∂R/∂p by a forward difference at the iterate; the tangent assembled with R stays in place.
     // A point whose integration is refused on one side (its sub-stepping decides near a kink)
     // takes the other side's difference.
@@ -792,26 +798,12 @@ StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double
     correction = load_part;
     correction.add(parameter_correction, parameter_part);
     ++outcome.iterations;
-    double damping = 1;
-    bool improved = false;
-    for (unsigned int search = 0; search <= scene_.solver.line_search_steps; ++search, damping *= 0.5)
-    {
-      const double trial_parameter = parameter + damping * parameter_correction;
-      if (!(trial_parameter >= step.lowest && trial_parameter <= step.highest))
-        continue;
-      trial = increment_;
-      trial.add(damping, correction);
-      if (!assemble(step.request_at(trial_parameter), trial, true))
-        continue;
-      const double trial_residual = system_rhs_.l2_norm() / load_scale_;
-      if (trial_residual < residual || search == scene_.solver.line_search_steps)
-      {
-        improved = true;
-        residual = trial_residual;
-        break;
-      }
-    }
-    if (!improved)
+    const double damping = line_search(correction, residual, trial, [&](double fraction, const Vector &iterate) {
+      const double trial_parameter = parameter + fraction * parameter_correction;
+      return trial_parameter >= step.lowest && trial_parameter <= step.highest &&
+             assemble(step.request_at(trial_parameter), iterate, true);
+    });
+    if (damping == 0)
     {
       outcome.reason = "every line-search step was rejected by a material point";
       break;

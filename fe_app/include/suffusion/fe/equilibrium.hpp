@@ -178,6 +178,11 @@ private:
   /// The stress a point starts from: confined by its suction (the total stress σ' + u_w I is zero).
   static Vector6 initial_stress(const QuadraturePointData &point);
   void find_monitor();
+  /// The line search of a Newton iteration from the current increment along `correction`: the
+  /// damping taken (0: every trial refused), `trial` the iterate and `residual` its norm. The
+  /// caller's `assemble_at(damping, iterate)` assembles there (false: a point refused).
+  double line_search(const Vector &correction, double &residual, Vector &trial,
+                     const std::function<bool(double, const Vector &)> &assemble_at);
   /// Solves K x = b with the assembled tangent; `factorise` false reuses the last factors.
   void solve_linear(const Vector &right_hand_side, Vector &solution, bool factorise = true);
   /// The pressures on the cell's boundary faces: a reservoir's water on the scene's reservoir
