@@ -151,7 +151,7 @@ public:
         if (scene_.strength_reduction.enabled)
           stability_.set_factor_of_safety(factor_of_safety(time, stability_.last_fe_max(), "t = " + fixed(time, 4)));
       });
-    summary_.erosion = ErosionSummary{erosion, dim};
+    summary_.erosion = ErosionSummary{erosion, dim, std::nullopt};
     if (accepted % scene_.erosion.output_every != 0)
       write_solution_file();
     if (!erosion.completed)

@@ -65,6 +65,7 @@ TEST(MaterialLaws, MakeLawBuildsEveryShippedCard)
                {"griffiths_lane_ex1.json", "mohr-coulomb"},
                {"ssnp006.json", "mohr-coulomb"},
                {"infinite_slope.json", "mohr-coulomb"},
+               {"dike_fill_mohr_coulomb.json", "mohr-coulomb"},
                {"elastic_column.json", "linear-elastic"}};
   for (const auto &c : cards)
   {
