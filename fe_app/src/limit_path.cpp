@@ -70,7 +70,8 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
   std::optional<double> first_secant;
   while (parameter_step > 0 && path.points.size() <= controls.maximum_steps)
   {
-    const PathPoint &last = path.points.back();
+    // A copy: accept() appends to the points.
+    const PathPoint last = path.points.back();
     const double target = std::min(last.parameter + parameter_step, controls.maximum_parameter);
     const double extrapolation = previous_step ? (target - last.parameter) / previous_step->second : 0.0;
     const StepOutcome outcome = equilibrium.solve_step(request_at(target), extrapolation);
@@ -107,7 +108,7 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
   const double minimum_work_step = controls.minimum_work_step_ratio * std::abs(work_step);
   while (path.points.size() <= controls.maximum_steps)
   {
-    const PathPoint &last = path.points.back();
+    const PathPoint last = path.points.back();
     const double scale = work_step / previous_step->first;
     ControlledStep step;
     step.work = last.work + work_step;
@@ -128,9 +129,8 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
         return stop("no equilibrium at the smallest work step (" + outcome.reason + ")");
       continue;
     }
-    const double parameter_before = last.parameter;
     accept(step.parameter, outcome, true);
-    previous_step = std::make_pair(work_step, step.parameter - parameter_before);
+    previous_step = std::make_pair(work_step, step.parameter - last.parameter);
     const LimitVerdict verdict = judge_path(path.points, controls);
     if (verdict.reached)
     {
