@@ -715,6 +715,11 @@ StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double
   new_step_ = true;
   increment_ = 0;
   double parameter = step.parameter;
+  if (!(parameter >= step.lowest && parameter <= step.highest))
+  {
+    outcome.reason = "the predicted parameter lies outside its range";
+    return outcome;
+  }
   bool assembled = false;
   if (extrapolation > 0)
   {

@@ -114,6 +114,9 @@ int main(int argc, char **argv)
   catch (const std::exception &error)
   {
     std::cerr << "suffusion-fe: " << error.what() << "\n";
+    // An error that one rank alone met would leave the others waiting in a collective call.
+    if (dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) > 1)
+      MPI_Abort(MPI_COMM_WORLD, 1);
     return 1;
   }
 }
