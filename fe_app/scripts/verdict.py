@@ -4,6 +4,7 @@ the wall time and where the outputs are.
 usage: verdict.py OUTPUT_DIR [OUTPUT_DIR ...]   (each a suffusion-fe output folder)"""
 import json
 import math
+import os
 import sys
 
 
@@ -30,19 +31,33 @@ def motion_at_limit(summary):
             f"that at F = 1)")
 
 
+def limit(entry):
+    """Whether a factor of safety found along a continuation path is a limit point."""
+    if "limit_reached" not in entry:
+        return ""
+    if entry["limit_reached"]:
+        return f"  (limit point: {entry['limit']})"
+    return f"  (no limit reached: {entry['limit']}; the largest lambda, a lower bound)"
+
+
 def verdict(folder):
     with open(f"{folder}/summary.json") as file:
         summary = json.load(file)
-    rows = [("FoS before erosion", number(summary.get("fos_initial"), 3) + motion_at_limit(summary))]
-    for entry in summary.get("fos_at", [])[1:]:
+    entries = summary.get("fos_at", [])
+    initial = limit(entries[0]) if entries and entries[0]["t"] == 0 else ""
+    rows = [("FoS before erosion", number(summary.get("fos_initial"), 3) + motion_at_limit(summary) + initial)]
+    for entry in entries[1:]:
         when = f"t = {entry['t']:.4f}"
         if not entry["label"].startswith("t ="):
             when = f"{entry['label']}, {when}"
-        rows.append((f"FoS at fe max {100 * entry['fe_max']:.2f} % ({when})", number(entry["fos"], 3)))
+        rows.append((f"FoS at fe max {100 * entry['fe_max']:.2f} % ({when})", number(entry["fos"], 3) + limit(entry)))
     erosion = summary.get("erosion", {})
     if summary.get("failed"):
         rows.append(("failure", f"t = {summary['t_at_failure']:.4f}, fe max {100 * summary['fe_at_failure']:.2f} % "
                                 f"({summary.get('failure_evidence', '')})"))
+    elif "limit_reached" in erosion:
+        rows.append(("failure", f"none found: past its stop at t = {erosion['t_reached']:.4f} the erosion's path reached "
+                                f"no limit ({erosion['limit']}) up to t = {erosion['path'][-1]['t']:.4f}"))
     elif "fos_before_failure" in summary:
         rows.append(("failure", f"none: erosion stopped at t = {erosion['t_reached']:.4f} "
                                 f"(fe max {100 * erosion['fe_max_reached']:.2f} %) with FoS "
@@ -53,7 +68,8 @@ def verdict(folder):
         rows.append(("failure", f"none; erosion stopped at t = {erosion.get('t_reached', 0):.4f}: {erosion.get('reason', '')}"))
     rows.append(("wall time", f"{summary['wall_seconds']:.1f} s on {summary['ranks']} rank(s) × {summary.get('threads_per_rank', 1)} thread(s), "
                               f"{summary['newton_iterations_total']} Newton iterations"))
-    rows.append(("outputs", f"{folder}/ (summary.json, stability.csv/png, mechanism.png, solution-*.vtu)"))
+    paths = ", limit_paths.png" if os.path.exists(f"{folder}/limit_paths.png") else ""
+    rows.append(("outputs", f"{folder}/ (summary.json, stability.csv/png, mechanism.png{paths}, solution-*.vtu)"))
     width = max(len(label) for label, _ in rows)
     print(f"{summary['scene']}")
     for label, value in rows:

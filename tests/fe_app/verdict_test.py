@@ -1,6 +1,7 @@
 """fe_app/scripts/verdict.py on made-up summaries: the FoS before erosion carries the monitor's
 motion in the strongest-reduced trial that held against the unreduced gravity loading's, and
-nothing where no trial held or no gravity motion is known.
+nothing where no trial held or no gravity motion is known; a FoS found along a continuation path
+says whether it is a limit point, and an erosion path without a limit says so.
 
 usage: verdict_test.py SOURCE_DIR"""
 import json
@@ -36,6 +37,19 @@ def main():
         row = first_row(script, content)
         if "monitor motion" in row or not row.rstrip().endswith("1.250"):
             sys.exit(f"verdict_test: no motion without a held trial and a gravity motion; got: {row}")
+    along_path = summary([], None)
+    along_path["fos_at"][0].update({"limit_reached": True, "limit": "plateau", "path": []})
+    row = first_row(script, along_path)
+    if not row.rstrip().endswith("1.250  (limit point: plateau)"):
+        sys.exit(f"verdict_test: a limit point should say so; got: {row}")
+    along_path["fos_at"][0].update({"limit_reached": False, "limit": "no limit in 60 steps"})
+    along_path["erosion"] = {"completed": False, "t_reached": 0.1, "fe_max_reached": 0.016, "limit_reached": False,
+                             "limit": "no limit in 60 steps", "path": [{"omega": 1.0, "t": 0.1}, {"omega": 2.0, "t": 0.27}]}
+    with tempfile.TemporaryDirectory() as folder:
+        pathlib.Path(folder, "summary.json").write_text(json.dumps(along_path))
+        lines = subprocess.run([sys.executable, script, folder], check=True, capture_output=True, text=True).stdout.splitlines()
+    if "no limit reached: no limit in 60 steps" not in lines[1] or "reached no limit" not in lines[2] or "0.2700" not in lines[2]:
+        sys.exit(f"verdict_test: a path without a limit should say so; got: {lines}")
     print("verdict_test: ok")
 
 
