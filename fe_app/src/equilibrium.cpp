@@ -630,6 +630,21 @@ private:
 }  // namespace
 
 template <int dim>
+bool Equilibrium<dim>::assemble_first_iterate(const StepRequest &request, double extrapolation)
+{
+  new_step_ = true;
+  increment_ = 0;
+  if (extrapolation > 0)
+  {
+    increment_.add(extrapolation, last_accepted_increment_);
+    if (assemble(request, increment_, true))
+      return true;
+    increment_ = 0;
+  }
+  return assemble(request, increment_, true);
+}
+
+template <int dim>
 double Equilibrium<dim>::line_search(const Vector &correction, double &residual, Vector &trial,
                                      const std::function<bool(double, const Vector &)> &assemble_at)
 {
@@ -656,17 +671,7 @@ template <int dim>
 StepOutcome Equilibrium<dim>::solve_step(const StepRequest &request, double extrapolation)
 {
   StepOutcome outcome;
-  increment_ = 0;
-  new_step_ = true;
-  bool accepted = false;
-  if (extrapolation > 0)
-  {
-    increment_.add(extrapolation, last_accepted_increment_);
-    accepted = assemble(request, increment_, true);
-    if (!accepted)
-      increment_ = 0;
-  }
-  if (!accepted && !assemble(request, increment_, true))
+  if (!assemble_first_iterate(request, extrapolation))
   {
     outcome.reason = "a material point rejected the start of the step";
     return outcome;
@@ -712,23 +717,13 @@ template <int dim>
 StepOutcome Equilibrium<dim>::solve_controlled_step(ControlledStep &step, double extrapolation)
 {
   StepOutcome outcome;
-  new_step_ = true;
-  increment_ = 0;
   double parameter = step.parameter;
   if (!(parameter >= step.lowest && parameter <= step.highest))
   {
     outcome.reason = "the predicted parameter lies outside its range";
     return outcome;
   }
-  bool assembled = false;
-  if (extrapolation > 0)
-  {
-    increment_.add(extrapolation, last_accepted_increment_);
-    assembled = assemble(step.request_at(parameter), increment_, true);
-    if (!assembled)
-      increment_ = 0;
-  }
-  if (!assembled && !assemble(step.request_at(parameter), increment_, true))
+  if (!assemble_first_iterate(step.request_at(parameter), extrapolation))
   {
     outcome.reason = "a material point rejected the start of the step";
     return outcome;

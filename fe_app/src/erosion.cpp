@@ -137,21 +137,15 @@ template <int dim>
 ErosionLimit erode_to_limit(const Scene &scene, Equilibrium<dim> &equilibrium, const ErodedFractionField<dim> &field,
                             const ErosionResult &erosion, dealii::ConditionalOStream &log)
 {
-  const LimitPointParameters &limit = scene.limit_point;
   double fe_max = 0;
   const auto request_at = [&](double time) {
     fe_max = equilibrium.set_eroded_fraction(field, time).first;
     return StepRequest{1.0, &equilibrium.materials()};
   };
-  LimitPathControls controls;
-  controls.minimum_work_step_ratio = limit.minimum_work_step;
-  controls.maximum_steps = limit.maximum_steps;
-  controls.flat_slope = limit.flat_slope;
-  controls.parameter_tolerance = limit.time_tolerance * scene.erosion.end_time;
+  LimitPathControls controls = limit_path_controls(scene);  // work-controlled from the start
+  controls.parameter_tolerance = scene.limit_point.time_tolerance * scene.erosion.end_time;
   controls.maximum_parameter = scene.erosion.end_time;
   controls.minimum_parameter = 0;
-  controls.perturbation = limit.perturbation;
-  controls.easy_iterations = scene.solver.maximum_iterations / 4;
   std::optional<std::pair<double, double>> previous_step;
   if (!erosion.records.empty())
     previous_step = std::make_pair(equilibrium.work_of_last_step(), erosion.records.back().step);

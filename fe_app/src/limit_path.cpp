@@ -5,6 +5,19 @@
 
 namespace suffusion::fe
 {
+LimitPathControls limit_path_controls(const Scene &scene)
+{
+  const LimitPointParameters &limit = scene.limit_point;
+  LimitPathControls controls;
+  controls.bend = limit.bend;
+  controls.minimum_work_step_ratio = limit.minimum_work_step;
+  controls.maximum_steps = limit.maximum_steps;
+  controls.flat_slope = limit.flat_slope;
+  controls.perturbation = limit.perturbation;
+  controls.easy_iterations = scene.solver.maximum_iterations / 4;
+  return controls;
+}
+
 LimitVerdict judge_path(const std::vector<PathPoint> &points, const LimitPathControls &controls)
 {
   LimitVerdict verdict;
@@ -48,10 +61,10 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
                           const std::function<void(const PathPoint &, const StepOutcome &)> &log_step)
 {
   LimitPath path;
-  path.points.push_back({equilibrium.work(), start, 0, false});
+  path.points.push_back({equilibrium.work(), start, false});
   const auto accept = [&](double parameter, const StepOutcome &outcome, bool controlled) {
     equilibrium.accept_step();
-    path.points.push_back({equilibrium.work(), parameter, outcome.iterations, controlled});
+    path.points.push_back({equilibrium.work(), parameter, controlled});
     path.mechanism = equilibrium.last_accepted_increment();
     if (log_step)
       log_step(path.points.back(), outcome);
@@ -75,11 +88,10 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
     const double target = std::min(last.parameter + parameter_step, controls.maximum_parameter);
     const double extrapolation = previous_step ? (target - last.parameter) / previous_step->second : 0.0;
     const StepOutcome outcome = equilibrium.solve_step(request_at(target), extrapolation);
-    path.iterations += outcome.iterations;
     if (!outcome.converged)
     {
       if (log_step)
-        log_step({last.work, target, outcome.iterations, false}, outcome);
+        log_step({last.work, target, false}, outcome);
       if (previous_step)
         break;  // the work-controlled steps go on from the last converged one
       parameter_step *= 0.5;
@@ -119,11 +131,10 @@ LimitPath follow_to_limit(Equilibrium<dim> &equilibrium, const std::function<Ste
     // An iterate may overshoot the largest value asked about (the path stops after it), not run off.
     step.highest = controls.maximum_parameter + std::abs(controls.maximum_parameter - last.parameter);
     const StepOutcome outcome = equilibrium.solve_controlled_step(step, scale);
-    path.iterations += outcome.iterations;
     if (!outcome.converged)
     {
       if (log_step)
-        log_step({step.work, step.parameter, outcome.iterations, true}, outcome);
+        log_step({step.work, step.parameter, true}, outcome);
       work_step *= 0.5;
       if (std::abs(work_step) < minimum_work_step)
         return stop("no equilibrium at the smallest work step (" + outcome.reason + ")");

@@ -272,7 +272,9 @@ private:
   void follow_the_erosion_to_its_limit(const ErosionResult &erosion)
   {
     log_ << "Stage: erosion past t = " << fixed(erosion.time, 5) << " with the work of the loads prescribed" << std::endl;
-    const typename Equilibrium<dim>::Snapshot before = equilibrium_.take_snapshot();
+    std::optional<typename Equilibrium<dim>::Snapshot> before;
+    if (scene_.strength_reduction.enabled)
+      before = equilibrium_.take_snapshot();
     ErosionLimit limit = erode_to_limit(scene_, equilibrium_, eroded_fraction_, erosion, log_);
     const LimitVerdict &verdict = limit.path.verdict;
     summary_.failed = verdict.reached;
@@ -296,7 +298,7 @@ private:
     summary_.erosion->limit = std::move(limit);
     if (scene_.strength_reduction.enabled)
     {
-      equilibrium_.resume_from(before);
+      equilibrium_.resume_from(*before);
       equilibrium_.set_eroded_fraction(eroded_fraction_, erosion.time);
       const double fos = factor_of_safety(erosion.time, erosion.fe_max, "just before failure");
       summary_.fos_before_failure = fos;

@@ -207,17 +207,11 @@ StrengthReductionResult reduce_strength_along_path(const ReductionContext<dim> &
     reduced = materials.with_strength_reduced(factor);
     return StepRequest{1.0, &reduced};
   };
-  LimitPathControls controls;
+  LimitPathControls controls = limit_path_controls(scene);
   controls.first_parameter_step = limit.first_step;
-  controls.bend = limit.bend;
-  controls.minimum_work_step_ratio = limit.minimum_work_step;
-  controls.maximum_steps = limit.maximum_steps;
-  controls.flat_slope = limit.flat_slope;
   controls.parameter_tolerance = limit.factor_tolerance;
   controls.maximum_parameter = scene.strength_reduction.maximum_factor;
   controls.minimum_parameter = 0.01;
-  controls.perturbation = limit.perturbation;
-  controls.easy_iterations = scene.solver.maximum_iterations / 4;
   StrengthReductionResult result;
   equilibrium.save();
   result.path = follow_to_limit<dim>(
@@ -233,7 +227,6 @@ StrengthReductionResult reduce_strength_along_path(const ReductionContext<dim> &
       if (scene.output.verbose)
         print_residuals(context.log, outcome);
     });
-  result.lower = result.path->verdict.limit;
   result.mechanism = result.path->mechanism;
   equilibrium.restore();
   return result;

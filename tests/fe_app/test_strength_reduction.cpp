@@ -51,7 +51,7 @@ std::vector<PathPoint> path_points(const nlohmann::json &entry, const std::strin
 {
   std::vector<PathPoint> points;
   for (const nlohmann::json &point : entry["path"])
-    points.push_back({point["omega"].get<double>(), point[parameter].get<double>(), 0, point["work_controlled"]});
+    points.push_back({point["omega"].get<double>(), point[parameter].get<double>(), point["work_controlled"]});
   return points;
 }
 
@@ -104,7 +104,7 @@ TEST(LimitPath, JudgesMadeUpCurves)
     std::vector<PathPoint> points;
     double work = 0;
     for (int k = 0; k < n; ++k, work += step, step *= growth)
-      points.push_back({work, parameter(work), 0, true});
+      points.push_back({work, parameter(work), true});
     return points;
   };
   // λ = 1.4 − 0.4 e^{−ω}: a plateau at 1.4, reached once the steps move λ by less than 1e-3.

@@ -178,6 +178,9 @@ private:
   /// The stress a point starts from: confined by its suction (the total stress σ' + u_w I is zero).
   static Vector6 initial_stress(const QuadraturePointData &point);
   void find_monitor();
+  /// A step's first iterate, assembled with its tangent: `extrapolation` times the last accepted
+  /// increment, or no motion where a point refuses that (false: it refuses no motion too).
+  bool assemble_first_iterate(const StepRequest &request, double extrapolation);
   /// The line search of a Newton iteration from the current increment along `correction`: the
   /// damping taken (0: every trial refused), `trial` the iterate and `residual` its norm. The
   /// caller's `assemble_at(damping, iterate)` assembles there (false: a point refused).

@@ -23,7 +23,6 @@ struct PathPoint
 {
   double work = 0;       ///< ω = f·u [J/m in 2D, J in 3D]
   double parameter = 0;  ///< λ or t
-  unsigned int iterations = 0;
   bool controlled = false;  ///< solved with ω prescribed (false: with p prescribed)
 };
 
@@ -48,6 +47,10 @@ struct LimitPathControls
   unsigned int easy_iterations = 6;     ///< a step this easy doubles the next work step
 };
 
+/// The controls every path of a scene shares (Limit point, and the Newton iterations that count as
+/// easy); each path sets its own tolerance, range and first step.
+LimitPathControls limit_path_controls(const Scene &scene);
+
 /// What the points of a path say about its limit.
 struct LimitVerdict
 {
@@ -69,7 +72,6 @@ struct LimitPath
   LimitVerdict verdict;
   /// The displacement increment of the last converged step: the mechanism at the limit.
   std::optional<dealii::TrilinosWrappers::MPI::Vector> mechanism;
-  unsigned int iterations = 0;
 };
 
 /// Follows the path from the converged state at parameter `start` until the verdict is in,
